@@ -2,7 +2,8 @@
 
 ``python scripts/reproduce_paper.py [--seeds N] [--workers W] [--out DIR]``
 runs the step scenarios (no disturbance, SS1, SS3, SS4) for PID, ADRC and
-FOADRC and the fused 36 s scenario for each fixed strategy and for fusion,
+FOADRC and the fused 36 s scenario for each fixed strategy and for fusion
+(with its default supervisor settings and with the costs alone deciding),
 over N seeds, and writes into DIR (default results/): report.md with the
 paper's Tables 3-5 and Fig. 9 statistics beside ours, figures/*.png,
 metrics.csv (one row per run) and runs/*.csv (every run's signals).
@@ -19,7 +20,14 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from auvsim import analysis, export, figures, report  # noqa: E402
-from auvsim.campaign import CALIBRATION, TUNED_DEFAULTS, fused_cases, run_campaign, step_cases  # noqa: E402
+from auvsim.campaign import (  # noqa: E402
+    CALIBRATION,
+    TUNED_DEFAULTS,
+    fused_cases,
+    run_campaign,
+    step_cases,
+    switching_variant_cases,
+)
 from auvsim.paths import controller_fmu_path, plant_fmu_path, results_dir  # noqa: E402
 from fmpy import read_model_description  # noqa: E402
 
@@ -39,6 +47,12 @@ def format_summary(tables: analysis.PaperTables) -> str:
     lines.append(f"Fusion (36 s, SS1/SS3/SS4): switches per seed {sorted(set(fusion.switch_counts))}, "
                  f"RMSE {fusion.rmse.mean:.3f} deg vs PID {tables.fused['PID'].rmse.mean:.3f}, "
                  f"ADRC {tables.fused['ADRC'].rmse.mean:.3f}, FOADRC {tables.fused['FOADRC'].rmse.mean:.3f}")
+    best = analysis.best_fixed_strategies(tables)
+    to_scheduled = analysis.segment_ratios(fusion, tables, analysis.SCHEDULED_STRATEGIES)
+    to_best = analysis.segment_ratios(fusion, tables, best)
+    lines.append("Fusion steady error per segment (SS1 / SS3 / SS4) over the scheduled strategy "
+                 f"({' / '.join(analysis.SCHEDULED_STRATEGIES)}): {' / '.join(f'{r:.2f}' for r in to_scheduled)}; "
+                 f"over the best fixed one ({' / '.join(best)}): {' / '.join(f'{r:.2f}' for r in to_best)}")
     return "\n".join(lines)
 
 
@@ -59,7 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     (out / "figures").mkdir(parents=True, exist_ok=True)
     plant, controller = plant_fmu_path(), controller_fmu_path()
     start = time.perf_counter()
-    records = run_campaign(step_cases() + fused_cases(), range(1, args.seeds + 1), plant, controller, args.workers)
+    cases = step_cases() + fused_cases() + switching_variant_cases()
+    records = run_campaign(cases, range(1, args.seeds + 1), plant, controller, args.workers)
     tables = analysis.analyse(records)
     for run in records:
         export.write_run(run, out / "runs", args.csv_decimation)

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from auvsim import paper
-from auvsim.analysis import PaperTables, analyse
+from auvsim.analysis import SCHEDULED_STRATEGIES, PaperTables, analyse, best_fixed_strategies, segment_ratios
 from auvsim.campaign import fused_cases, run_campaign, step_cases
 
 SEEDS = range(1, 41)
@@ -73,24 +73,17 @@ def test_fig9_fusion_rmse_is_below_pid_and_adrc(tables: PaperTables) -> None:
     assert rmse["fusion"] < rmse["PID"] and rmse["fusion"] < rmse["ADRC"], rmse
 
 
-def segment_ratio(tables: PaperTables, reference: tuple[str, str, str]) -> list[float]:
-    fusion = tables.fused["fusion"].segment_peak
-    return [fusion[i].mean / tables.fused[s].segment_peak[i].mean for i, s in enumerate(reference)]
-
-
 def test_fig9_each_segment_is_within_25_percent_of_the_scheduled_strategy(tables: PaperTables) -> None:
     """Fusion against the strategy the schedule (and the paper) assigns to each
     sea state: PID at SS1, ADRC at SS3, FOADRC at SS4."""
-    ratios = segment_ratio(tables, ("PID", "ADRC", "FOADRC"))
+    ratios = segment_ratios(tables.fused["fusion"], tables, SCHEDULED_STRATEGIES)
     assert max(ratios) <= 1.25, ratios
 
 
 @pytest.mark.xfail(strict=True, reason=(
     "Issue 5 asks each segment to be within 1.25x of the BEST fixed strategy, but FOADRC is the "
-    "best fixed strategy in every segment, and issues 4-5 require PID at SS1 and ADRC at SS3: the "
-    "two demands contradict each other (see the closing note)."))
+    "best fixed strategy in every segment (as in the paper's Table 3), and issues 4-5 require PID at "
+    "SS1 and ADRC at SS3: the two demands contradict each other (results/report.md, Fig. 9 against "
+    "the fixed strategies)."))
 def test_fig9_each_segment_is_within_25_percent_of_the_best_fixed_strategy(tables: PaperTables) -> None:
-    best = []
-    for i in range(3):
-        best.append(min(STRATEGIES, key=lambda s: tables.fused[s].segment_peak[i].mean))
-    assert max(segment_ratio(tables, tuple(best))) <= 1.25
+    assert max(segment_ratios(tables.fused["fusion"], tables, best_fixed_strategies(tables))) <= 1.25

@@ -19,6 +19,7 @@ from auvsim.report import (
     format_calibration,
     format_figures,
     format_fused,
+    format_fused_against_fixed,
     format_run_info,
     format_steady_statistics,
     format_table3,
@@ -163,6 +164,22 @@ def test_fused_table_and_switching() -> None:
     assert _row(md, "switch times")[1] == "#1: 12.01 s; #2: 24.01 s"
     assert _row(md, "minimum dwell (all runs)")[1] == "12.00 s"
     assert _row(md, "largest rudder jump at a switch / largest step-to-step change within 1 s")[1] == "0.42"
+
+
+def test_fused_against_the_scheduled_and_the_best_fixed_strategy() -> None:
+    tables = _tables()
+    # fixed segment errors: PID 0.1/1/2, ADRC 0.05/0.5/1, FOADRC 0.03/0.3/0.6; fusion 0.1/0.5/0.6
+    tables.fusion_variants["costs_only"] = FusedRow(
+        segment_peak=(_spread(0.036), _spread(0.33), _spread(0.6)), rmse=_spread(0.1), switch_counts=(1, 1, 1),
+    )
+    md = format_fused_against_fixed(tables)
+    assert _row(md, "SS1 (4-12 s)")[1:] == ["PID 0.100", "FOADRC 0.0300", "0.100", "1.00", "3.33"]
+    assert _row(md, "SS3 (16-24 s)")[1:] == ["ADRC 0.500", "FOADRC 0.300", "0.500", "1.00", "1.67"]
+    assert _row(md, "SS4 (28-36 s)")[1:] == ["FOADRC 0.600", "FOADRC 0.600", "0.600", "1.00", "1.00"]
+    assert _row(md, "defaults (the schedule decides)")[1:] == ["2 in 3/3 runs", "3.33 / 1.67 / 1.00", "0.200"]
+    assert _row(md, "`costs_only`: schedule_bias 0")[1:] == ["1 in 3/3 runs", "1.20 / 1.10 / 1.00", "0.100"]
+    assert "every segment: costs_only." in md
+    assert "2.86 at SS1" in md and "2.84 at SS3" in md
 
 
 def test_run_info_calibration_and_figures(tmp_path: Path) -> None:

@@ -8,7 +8,8 @@
   a centred moving average of one wave period (2 pi / w0).
 * Fig. 9: per sea-state segment the steady error (peak |e| from 4 s after the
   segment starts to its end), the RMSE over the run, and the fusion's
-  switches.
+  switches; each segment's ratio of the fusion to the strategy the schedule
+  assigns and to the best fixed strategy.
 """
 
 from __future__ import annotations
@@ -76,6 +77,8 @@ class PaperTables:
     table4: dict[str, float] = field(default_factory=dict)
     table5: dict[tuple[str, str], float] = field(default_factory=dict)
     fused: dict[str, FusedRow] = field(default_factory=dict)
+    #: The fusion's row per key of ``campaign.SWITCHING_VARIANTS``.
+    fusion_variants: dict[str, FusedRow] = field(default_factory=dict)
     seeds: int = 0
 
 
@@ -123,6 +126,24 @@ def fused_row(runs: Sequence[RunRecord]) -> FusedRow:
     )
 
 
+#: The strategy the sea-state schedule (and the paper, Section 3.4) assigns to
+#: each segment of the fused run.
+SCHEDULED_STRATEGIES: tuple[str, ...] = ("PID", "ADRC", "FOADRC")
+
+
+def best_fixed_strategies(tables: PaperTables) -> tuple[str, ...]:
+    """Per segment, the fixed strategy with the lowest seed-mean steady error."""
+    return tuple(
+        min(paper.STRATEGIES, key=lambda s: tables.fused[s].segment_peak[i].mean) for i in range(len(SEGMENTS))
+    )
+
+
+def segment_ratios(row: FusedRow, tables: PaperTables, reference: Sequence[str]) -> tuple[float, ...]:
+    """Per segment, the seed-mean steady error of `row` over that of the fixed
+    strategy `reference[i]`."""
+    return tuple(row.segment_peak[i].mean / tables.fused[s].segment_peak[i].mean for i, s in enumerate(reference))
+
+
 def analyse(records: Iterable[RunRecord]) -> PaperTables:
     """Every table and the Fig. 9 statistics from the campaign's runs."""
     grouped = by_case(records)
@@ -130,7 +151,11 @@ def analyse(records: Iterable[RunRecord]) -> PaperTables:
     for case, runs in grouped.items():
         key = (case.strategy, case.scenario)
         if case.scenario == "fused":
-            tables.fused[case.strategy] = fused_row(runs)
+            row = fused_row(runs)
+            if case.variant:
+                tables.fusion_variants[case.variant] = row
+            else:
+                tables.fused[case.strategy] = row
             continue
         errors = [steady_error(r) for r in runs]
         tables.table3[key] = SteadyCell(
@@ -146,4 +171,7 @@ def analyse(records: Iterable[RunRecord]) -> PaperTables:
     return tables
 
 
-__all__ = ["FusedRow", "PaperTables", "Spread", "SteadyCell", "analyse", "overshoot", "response_time"]
+__all__ = [
+    "SCHEDULED_STRATEGIES", "FusedRow", "PaperTables", "Spread", "SteadyCell", "analyse", "best_fixed_strategies",
+    "overshoot", "response_time", "segment_ratios",
+]

@@ -14,6 +14,9 @@ Scenarios:
   and SS4 (24-36 s), the case of Fig. 9. It starts on the reference so that
   the segments compare disturbance rejection, not the step transient (which
   the step cases cover).
+* ``fused`` with a switching *variant*: the fusion with other supervisor
+  settings (:data:`SWITCHING_VARIANTS`), to show what the costs alone choose
+  when the sea-state schedule does not decide.
 
 Step cases last 60 s: every controller has settled by 30 s, leaving a 30 s
 steady window (DESIGN section 6 asks for at least 30 s).
@@ -76,6 +79,16 @@ TUNED_DEFAULTS: dict[str, tuple[float, str]] = {
                       "schedule decides and the costs only override it when a candidate is far better"),
 }
 
+#: Supervisor settings the fused scenario is also run with (controller
+#: parameters over the FMU defaults). The defaults (schedule_bias 10 deg^2,
+#: switch_hysteresis 0.1 deg^2) let the sea-state schedule decide; these let
+#: the Eq. 26 costs alone decide, with the paper's hysteresis and with less.
+SWITCHING_VARIANTS: dict[str, dict[str, float]] = {
+    "costs_only": {"schedule_bias": 0.0},
+    "costs_only_rho0.01": {"schedule_bias": 0.0, "switch_hysteresis": 0.01},
+    "costs_only_rho0.001": {"schedule_bias": 0.0, "switch_hysteresis": 0.001},
+}
+
 #: Length of the step scenarios and start of their steady window, s.
 STEP_DURATION: float = 60.0
 STEADY_START: float = 30.0
@@ -83,14 +96,16 @@ STEADY_START: float = 30.0
 
 @dataclass(frozen=True)
 class Case:
-    """One scenario run with one strategy."""
+    """One scenario run with one strategy (and, for the fusion, optionally a
+    key of :data:`SWITCHING_VARIANTS`)."""
 
     scenario: str
     strategy: str
+    variant: str = ""
 
     @property
     def label(self) -> str:
-        return f"{self.scenario}/{self.strategy}"
+        return f"{self.scenario}/{self.strategy}" + (f"/{self.variant}" if self.variant else "")
 
 
 @dataclass
@@ -125,9 +140,14 @@ def fused_cases() -> list[Case]:
     return [Case("fused", c) for c in (*paper.STRATEGIES, "fusion")]
 
 
+def switching_variant_cases() -> list[Case]:
+    """The fused scenario for the fusion with each of :data:`SWITCHING_VARIANTS`."""
+    return [Case("fused", "fusion", variant) for variant in SWITCHING_VARIANTS]
+
+
 def experiment(case: Case, seed: int) -> Experiment:
     """The co-simulation of `case` with plant seed `seed`."""
-    controller = {"strategy": STRATEGY_CODES[case.strategy]}
+    controller = {"strategy": STRATEGY_CODES[case.strategy], **(SWITCHING_VARIANTS[case.variant] if case.variant else {})}
     plant = {"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()}}
     step = math.radians(paper.STEP_DEG)
     if case.scenario == "fused":
@@ -207,6 +227,6 @@ def by_case(records: Iterable[RunRecord]) -> dict[Case, list[RunRecord]]:
 
 
 __all__ = [
-    "CALIBRATION", "TUNED_DEFAULTS", "Case", "RunRecord", "STEADY_START", "STEP_DURATION", "by_case", "experiment",
-    "fused_cases", "record", "run_campaign", "step_cases",
+    "CALIBRATION", "SWITCHING_VARIANTS", "TUNED_DEFAULTS", "Case", "RunRecord", "STEADY_START", "STEP_DURATION",
+    "by_case", "experiment", "fused_cases", "record", "run_campaign", "step_cases", "switching_variant_cases",
 ]

@@ -19,7 +19,8 @@ RUN_COLUMNS: tuple[str, ...] = (
 
 
 def run_file_name(run: RunRecord) -> str:
-    return f"{run.case.scenario}_{run.case.strategy}_seed{run.seed:03d}.csv"
+    variant = f"_{run.case.variant}" if run.case.variant else ""
+    return f"{run.case.scenario}_{run.case.strategy}{variant}_seed{run.seed:03d}.csv"
 
 
 def write_run(run: RunRecord, directory: Path, decimation: int) -> Path:
@@ -34,8 +35,9 @@ def write_run(run: RunRecord, directory: Path, decimation: int) -> Path:
 
 def write_metrics(runs: Iterable[RunRecord], path: Path) -> Path:
     """Per-run metrics: steady-state error statistics, response time, RMSE,
-    and for the fused scenario the segments' peak errors and switch count."""
-    fields = ["scenario", "strategy", "seed", "sse_peak_deg", "mean_abs_error_deg", "abs_mean_error_deg",
+    and for the fused scenario the segments' peak errors and switch count
+    (``variant``: the key of ``campaign.SWITCHING_VARIANTS``, empty for the defaults)."""
+    fields = ["scenario", "strategy", "variant", "seed", "sse_peak_deg", "mean_abs_error_deg", "abs_mean_error_deg",
               "rms_error_deg", "response_time_s", "rmse_deg", "segment1_peak_deg", "segment2_peak_deg",
               "segment3_peak_deg", "switches"]
     with path.open("w", newline="") as handle:
@@ -48,7 +50,7 @@ def write_metrics(runs: Iterable[RunRecord], path: Path) -> Path:
                         for a, b in analysis.SEGMENTS] if fused else ["", "", ""]
             switches = int(np.count_nonzero(np.diff(run.active_strategy))) if fused else ""
             writer.writerow([
-                run.case.scenario, run.case.strategy, run.seed,
+                run.case.scenario, run.case.strategy, run.case.variant, run.seed,
                 *(["", "", "", ""] if steady is None else
                   [f"{steady.peak_abs:.6g}", f"{steady.mean_abs:.6g}", f"{steady.abs_mean:.6g}", f"{steady.rms:.6g}"]),
                 f"{analysis.response_time(run):.6g}" if not fused else "",

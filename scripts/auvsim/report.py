@@ -27,8 +27,17 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 from . import paper
-from .analysis import SEGMENT_SETTLE, SEGMENTS, FusedRow, PaperTables, Spread
-from .campaign import STEADY_START, STEP_DURATION
+from .analysis import (
+    SCHEDULED_STRATEGIES,
+    SEGMENT_SETTLE,
+    SEGMENTS,
+    FusedRow,
+    PaperTables,
+    Spread,
+    best_fixed_strategies,
+    segment_ratios,
+)
+from .campaign import STEADY_START, STEP_DURATION, SWITCHING_VARIANTS
 
 TITLE = "AUV heading control: reproduction of the paper's Section 4.1 (Tables 3-5, Fig. 7-9)"
 
@@ -297,6 +306,57 @@ def format_fused(tables: PaperTables) -> str:
     return "\n".join(lines)
 
 
+def _ratios(values: Iterable[float]) -> str:
+    return " / ".join(fmt_fixed(v) for v in values)
+
+
+def _settings(variant: str) -> str:
+    return ", ".join(f"{name} {value:g}" for name, value in SWITCHING_VARIANTS.get(variant, {}).items())
+
+
+def format_fused_against_fixed(tables: PaperTables) -> str:
+    """Fig. 9 per segment: the fusion against the strategy the schedule assigns
+    and against the best fixed strategy, and what the costs alone choose."""
+    fusion = tables.fused.get("fusion")
+    if fusion is None or any(s not in tables.fused for s in paper.STRATEGIES):
+        return "### Fig. 9: fusion against the fixed strategies\n\n(no fused runs)"
+    best = best_fixed_strategies(tables)
+    to_scheduled = segment_ratios(fusion, tables, SCHEDULED_STRATEGIES)
+    to_best = segment_ratios(fusion, tables, best)
+    rows = []
+    for i, ((start, end), (_, code)) in enumerate(zip(SEGMENTS, paper.FUSED_SCHEDULE)):
+        scheduled, winner = SCHEDULED_STRATEGIES[i], best[i]
+        rows.append([f"SS{code} ({start + SEGMENT_SETTLE:g}-{end:g} s)",
+                     f"{scheduled} {fmt_deg(tables.fused[scheduled].segment_peak[i].mean)}",
+                     f"{winner} {fmt_deg(tables.fused[winner].segment_peak[i].mean)}",
+                     fmt_deg(fusion.segment_peak[i].mean), fmt_fixed(to_scheduled[i]), fmt_fixed(to_best[i])])
+    sse = paper.STEADY_STATE_ERROR
+    lines = ["### Fig. 9: fusion against the fixed strategies", "",
+             "Seed-mean steady error per segment (deg). The sea-state schedule (paper Section 3.4) runs "
+             f"{' / '.join(SCHEDULED_STRATEGIES)} at SS1 / SS3 / SS4 because each is good enough there and the "
+             f"simpler ones come first; the best fixed strategy per segment is {' / '.join(best)}. The paper's "
+             f"Table 3 has the same gaps (PID / FOADRC = {sse[('PID', 'ss1')] / sse[('FOADRC', 'ss1')]:.2f} at "
+             f"SS1, ADRC / FOADRC = {sse[('ADRC', 'ss3')] / sse[('FOADRC', 'ss3')]:.2f} at SS3), so a fusion "
+             "that follows the schedule matches the strategy it runs, not the best one.", "",
+             _table(["Segment", "scheduled strategy", "best fixed strategy", "fusion",
+                     "fusion / scheduled", "fusion / best"], rows)]
+    if tables.fusion_variants:
+        variant_rows = [["defaults (the schedule decides)", _switch_counts(fusion), _ratios(to_best),
+                         fmt_deg(fusion.rmse.mean)]]
+        within = [variant for variant, row in tables.fusion_variants.items()
+                  if max(segment_ratios(row, tables, best)) <= 1.25]
+        for variant, row in tables.fusion_variants.items():
+            variant_rows.append([f"`{variant}`: {_settings(variant)}", _switch_counts(row),
+                                 _ratios(segment_ratios(row, tables, best)), fmt_deg(row.rmse.mean)])
+        verdict = ("none of them keeps every segment within 1.25 x of the best fixed strategy" if not within
+                   else "within 1.25 x of the best fixed strategy in every segment: " + ", ".join(within))
+        lines += ["", "The same fused run with the Eq. 26 costs alone deciding (no schedule bias, "
+                  f"`campaign.SWITCHING_VARIANTS`): {verdict}.", "",
+                  _table(["Supervisor settings", "switches per run", "fusion / best per segment (SS1 / SS3 / SS4)",
+                          "RMSE (deg)"], variant_rows)]
+    return "\n".join(lines)
+
+
 def format_figures(figures: Sequence[Path], out: Path) -> str:
     """The figures as Markdown images, paths relative to the report `out`."""
     lines = ["## Figures"]
@@ -365,6 +425,7 @@ def render_report(
         format_table4(tables),
         format_table5(tables),
         format_fused(tables),
+        format_fused_against_fixed(tables),
         format_figures(figures, out),
         format_calibration(calibration),
         HOW_TO_READ,
@@ -388,6 +449,6 @@ def write_report(
 
 __all__ = [
     "HOW_TO_READ", "fmt_deg", "fmt_fixed", "fmt_paper", "fmt_ratio", "fmt_spread", "format_calibration",
-    "format_figures", "format_fused", "format_run_info", "format_steady_statistics", "format_table3",
+    "format_figures", "format_fused", "format_fused_against_fixed", "format_run_info", "format_steady_statistics", "format_table3",
     "format_table4", "format_table5", "render_report", "write_report",
 ]
