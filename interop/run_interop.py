@@ -239,26 +239,25 @@ def _libcosim_error() -> str:
         return "(no libcosim error message)"
 
 
-def open_libcosim_ssp(ssp: Path):
-    """``CosimExecution.from_ssp_file`` (step size from the SSD's OSP annotation)."""
+def _open_libcosim(factory: str, path: Path):
+    """``CosimExecution.<factory>(path)``, with libcosim's own message on failure."""
     _libcosim()
     from libcosimpy.CosimExecution import CosimExecution
 
     try:
-        return CosimExecution.from_ssp_file(str(ssp))
+        return getattr(CosimExecution, factory)(str(path))
     except AssertionError as exc:
-        raise RuntimeError(f"libcosim cannot load {ssp}: {_libcosim_error()}") from exc
+        raise RuntimeError(f"libcosim cannot load {path}: {_libcosim_error()}") from exc
+
+
+def open_libcosim_ssp(ssp: Path):
+    """``CosimExecution.from_ssp_file`` (step size from the SSD's OSP annotation)."""
+    return _open_libcosim("from_ssp_file", ssp)
 
 
 def open_libcosim_osp(config: Path):
     """``CosimExecution.from_osp_config_file``."""
-    _libcosim()
-    from libcosimpy.CosimExecution import CosimExecution
-
-    try:
-        return CosimExecution.from_osp_config_file(str(config))
-    except AssertionError as exc:
-        raise RuntimeError(f"libcosim cannot load {config}: {_libcosim_error()}") from exc
+    return _open_libcosim("from_osp_config_file", config)
 
 
 def run_libcosim(

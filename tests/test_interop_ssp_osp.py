@@ -145,14 +145,20 @@ def test_fmpy_runs_the_plain_archive_at_constant_sea_state(archives) -> None:
     assert error.max() < 2.0  # holds the 8 deg heading at SS1
 
 
-def test_libcosim_runs_the_ssp_like_our_master(archives, master) -> None:
-    execution = run_interop.open_libcosim_ssp(archives.loop)
+def run_libcosim_like_master(execution, tool: str, master):
+    """Run a loaded libcosim execution and check it against our master: same
+    steps, same switching, headings within LIBCOSIM_TOLERANCE_RAD."""
     assert execution.num_slaves() == 2
-    trace = run_interop.run_libcosim(execution, "libcosim-ssp")
+    trace = run_interop.run_libcosim(execution, tool)
     assert np.array_equal(trace.steps, master.steps)
     assert_fused_switching(trace, master)
     t, d = run_interop.heading_difference_deg(trace, master)
     assert math.radians(d.max()) <= run_interop.LIBCOSIM_TOLERANCE_RAD
+    return trace
+
+
+def test_libcosim_runs_the_ssp_like_our_master(archives, master) -> None:
+    trace = run_libcosim_like_master(run_interop.open_libcosim_ssp(archives.loop), "libcosim-ssp", master)
     for name in ("controller.active_strategy", "controller.switch_count"):
         assert np.array_equal(trace[name], master[name]), name
     # libcosim samples an input after the step that used it; the master records
@@ -163,13 +169,7 @@ def test_libcosim_runs_the_ssp_like_our_master(archives, master) -> None:
 
 def test_libcosim_runs_the_osp_configuration_like_our_master(fmu_pair, master, tmp_path) -> None:
     config = run_interop.osp_config(fmu_pair[0].parent, tmp_path)
-    execution = run_interop.open_libcosim_osp(config)
-    assert execution.num_slaves() == 2
-    trace = run_interop.run_libcosim(execution, "libcosim-osp")
-    assert np.array_equal(trace.steps, master.steps)
-    assert_fused_switching(trace, master)
-    t, d = run_interop.heading_difference_deg(trace, master)
-    assert math.radians(d.max()) <= run_interop.LIBCOSIM_TOLERANCE_RAD
+    trace = run_libcosim_like_master(run_interop.open_libcosim_osp(config), "libcosim-osp", master)
     assert np.array_equal(trace["controller.active_strategy"], master["controller.active_strategy"])
 
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 
 from . import paper
@@ -132,6 +132,20 @@ def _seed_count(spreads: Iterable[Spread]) -> str:
     return DASH if not ns else str(ns[0]) if len(ns) == 1 else f"{ns[0]}-{ns[-1]}"
 
 
+def _versus_paper(
+    keys: Iterable[tuple[str, str]], unit: str, cells: Callable[[str, str], list[str]]
+) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of a strategy x case table with three columns per case
+    (ours, paper, ratio) filled by ``cells(strategy, case)``."""
+    keys = list(keys)
+    scenarios, strategies = _scenarios(sc for _, sc in keys), _strategies(st for st, _ in keys)
+    header = ["Strategy"]
+    for sc in scenarios:
+        header += [f"{CASE_NAMES.get(sc, sc)}: ours{unit}", f"paper{unit}", "ratio"]
+    rows = [[st, *(c for sc in scenarios for c in cells(st, sc))] for st in strategies]
+    return header, rows
+
+
 # ---------------------------------------------------------------- sections
 
 
@@ -158,21 +172,13 @@ def format_table3(tables: PaperTables) -> str:
     (mean ± std over seeds, deg), the paper's value and the ratio ours / paper
     (a dash when the paper reports 0).
     """
-    scenarios = _scenarios(sc for _, sc in tables.table3)
-    strategies = _strategies(st for st, _ in tables.table3)
-    header = ["Strategy"]
-    for sc in scenarios:
-        header += [f"{CASE_NAMES.get(sc, sc)}: ours", "paper", "ratio"]
-    rows = []
-    for st in strategies:
-        row = [st]
-        for sc in scenarios:
-            cell = tables.table3.get((st, sc))
-            if cell is None:
-                row += [DASH, fmt_paper(paper.STEADY_STATE_ERROR.get((st, sc))), DASH]
-            else:
-                row += [fmt_spread(cell.peak), fmt_paper(cell.paper), fmt_ratio(cell.peak.mean, cell.paper)]
-        rows.append(row)
+    def cells(st: str, sc: str) -> list[str]:
+        cell = tables.table3.get((st, sc))
+        if cell is None:
+            return [DASH, fmt_paper(paper.STEADY_STATE_ERROR.get((st, sc))), DASH]
+        return [fmt_spread(cell.peak), fmt_paper(cell.paper), fmt_ratio(cell.peak.mean, cell.paper)]
+
+    header, rows = _versus_paper(tables.table3, "", cells)
     n = _seed_count(c.peak for c in tables.table3.values())
     return "\n".join([
         "## Table 3: steady-state error (deg)", "",
@@ -222,21 +228,12 @@ def format_table4(tables: PaperTables) -> str:
 
 def format_table5(tables: PaperTables) -> str:
     """Table 5: overshoot (%), ours vs the paper; ratio only where the paper's value is > 0."""
-    scenarios = _scenarios(sc for _, sc in tables.table5)
-    strategies = _strategies(st for st, _ in tables.table5)
-    header = ["Strategy"]
-    for sc in scenarios:
-        header += [f"{CASE_NAMES.get(sc, sc)}: ours (%)", "paper (%)", "ratio"]
-    rows = []
-    for st in strategies:
-        row = [st]
-        for sc in scenarios:
-            ours = tables.table5.get((st, sc))
-            published = paper.OVERSHOOT.get((st, sc))
-            row += [fmt_fixed(ours) if ours is not None else DASH,
-                    fmt_fixed(published) if published is not None else DASH,
-                    fmt_ratio(ours, published)]
-        rows.append(row)
+    def cells(st: str, sc: str) -> list[str]:
+        ours, published = tables.table5.get((st, sc)), paper.OVERSHOOT.get((st, sc))
+        return [fmt_fixed(ours) if ours is not None else DASH,
+                fmt_fixed(published) if published is not None else DASH, fmt_ratio(ours, published)]
+
+    header, rows = _versus_paper(tables.table5, " (%)", cells)
     return "\n".join([
         "## Table 5: overshoot (%)", "",
         "max(0, max psi - psi_final) / step of the seed-mean heading with the wave band removed "
