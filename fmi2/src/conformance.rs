@@ -280,6 +280,24 @@ fn ok(s: &Slave, what: &str, call: impl FnOnce() -> Status) {
     expect(s, what, Status::Ok, "", &[], call);
 }
 
+/// One row of a table of calls: the FMI function it calls (which must log
+/// the line), the case (may be empty) and the call.
+type Call<'a> = (&'a str, &'a str, &'a dyn Fn() -> Status);
+
+/// [`expect`] for every row of `calls`, in order: each returns `want` and,
+/// unless that is `fmi2OK`, logs a line from its function with every needle.
+/// A failure is named "function case context" (empty parts left out).
+#[track_caller]
+fn expect_each(s: &Slave, want: Status, needles: &[&str], context: &str, calls: &[Call]) {
+    for &(function, case, call) in calls {
+        let what: Vec<&str> = [function, case, context]
+            .into_iter()
+            .filter(|p| !p.is_empty())
+            .collect();
+        expect(s, &what.join(" "), want, function, needles, call);
+    }
+}
+
 fn setup(s: &Slave, start: f64, stop: Option<f64>) -> Status {
     // SAFETY: live component.
     st(unsafe {
@@ -358,6 +376,43 @@ fn get_integer1(s: &Slave, vr: u32) -> i32 {
         show(&s.take_log())
     );
     v[0]
+}
+
+/// `v = value` (a Real or an Integer variable) is refused with `fmi2Error`
+/// and a line from its setter with every needle, and `v` keeps its value.
+#[track_caller]
+fn refuse_set<M: Model>(s: &Slave, v: &Variable<M>, value: f64, what: &str, needles: &[&str]) {
+    let vr = [v.value_reference];
+    // Bits to compare exactly, text for the message.
+    let read = || match v.var_type() {
+        VarType::Real => {
+            let x = get_real1(s, vr[0]);
+            (x.to_bits(), format!("{x:e} (bits {:#018x})", x.to_bits()))
+        }
+        VarType::Integer => {
+            let i = get_integer1(s, vr[0]);
+            (i as u64, i.to_string())
+        }
+        VarType::Boolean => panic!("{what}: {} is a Boolean", v.name),
+    };
+    let before = read();
+    if v.var_type() == VarType::Real {
+        expect(s, what, Status::Error, "fmi2SetReal", needles, || {
+            s.set_real(&vr, &[value])
+        });
+    } else {
+        expect(s, what, Status::Error, "fmi2SetInteger", needles, || {
+            s.set_integer(&vr, &[value as i32])
+        });
+    }
+    let after = read();
+    assert!(
+        after.0 == before.0,
+        "{what}: refused, but {} changed from {} to {}",
+        v.name,
+        before.1,
+        after.1
+    );
 }
 
 fn set_debug_logging(s: &Slave, on: bool, categories: &[&str]) -> Status {
@@ -864,49 +919,33 @@ pub fn instantiate_arguments<M: Model>(library: &Path) {
         });
         let c = instance.component;
         let api = &lib.api;
-        // SAFETY: live component; arrays of one element; failures must only log.
-        unsafe {
-            assert_eq!(
-                st((api.do_step)(c, 0.0, 0.01, 1)),
-                Status::Error,
-                "{what}: early fmi2DoStep"
-            );
-            let mut x = 0.0;
-            assert_eq!(
-                st((api.get_real)(c, &99_999, 1, &mut x)),
-                Status::Error,
-                "{what}: unknown vr"
-            );
-            assert_eq!(
-                st((api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0)),
-                Status::Ok,
-                "{what}: setup"
-            );
-            assert_eq!(
-                st((api.enter_initialization_mode)(c)),
-                Status::Ok,
-                "{what}: enter"
-            );
-            assert_eq!(
-                st((api.exit_initialization_mode)(c)),
-                Status::Ok,
-                "{what}: exit"
-            );
-            assert_eq!(
-                st((api.set_real)(c, &vr, 1, &0.1)),
-                Status::Ok,
-                "{what}: set input"
-            );
-            assert_eq!(
-                st((api.do_step)(c, 0.0, 0.01, 1)),
-                Status::Ok,
-                "{what}: fmi2DoStep"
-            );
-            assert_eq!(
-                st((api.set_real)(c, &vr, 1, &f64::NAN)),
-                Status::Error,
-                "{what}: NaN input"
-            );
+        // In call order (the instance goes through its states); the statuses
+        // only, since the instance may have no logger.
+        // SAFETY (these closures): live component; arrays of one element;
+        // failures must only log.
+        let calls: [(&str, Status, &dyn Fn() -> c_int); 8] = unsafe {
+            [
+                ("early fmi2DoStep", Status::Error, &|| {
+                    (api.do_step)(c, 0.0, 0.01, 1)
+                }),
+                ("unknown vr", Status::Error, &|| {
+                    let mut x = 0.0;
+                    (api.get_real)(c, &99_999, 1, &mut x)
+                }),
+                ("setup", Status::Ok, &|| {
+                    (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0)
+                }),
+                ("enter", Status::Ok, &|| (api.enter_initialization_mode)(c)),
+                ("exit", Status::Ok, &|| (api.exit_initialization_mode)(c)),
+                ("set input", Status::Ok, &|| (api.set_real)(c, &vr, 1, &0.1)),
+                ("fmi2DoStep", Status::Ok, &|| (api.do_step)(c, 0.0, 0.01, 1)),
+                ("NaN input", Status::Error, &|| {
+                    (api.set_real)(c, &vr, 1, &f64::NAN)
+                }),
+            ]
+        };
+        for (case, want, call) in calls {
+            assert_eq!(st(call()), want, "{what}: {case}");
         }
         if std::ptr::eq(functions, &callbacks) {
             let log = logged();
@@ -965,121 +1004,68 @@ pub fn illegal_call_sequences<M: Model>(library: &Path) {
     let s = instance::<M>(&lib, "illegal");
     let state = |name: &'static str| format!("(state {name})");
     let instantiated = state("Instantiated");
-    expect(
+    let before = "before initialization";
+    expect_each(
         &s,
-        "fmi2DoStep before initialization",
         Status::Error,
-        "fmi2DoStep",
         &[ILLEGAL, &instantiated],
-        || s.do_step(0.0, h),
+        before,
+        &[
+            ("fmi2DoStep", "", &|| s.do_step(0.0, h)),
+            ("fmi2ExitInitializationMode", "without Enter", &|| {
+                exit_init(&s)
+            }),
+        ],
     );
-    expect(
+    let real_status = || {
+        let mut t = 0.0;
+        // SAFETY: live component, writable value.
+        st(unsafe {
+            (s.api.get_real_status)(s.component, status_kind::LAST_SUCCESSFUL_TIME, &mut t)
+        })
+    };
+    expect_each(
         &s,
-        "fmi2ExitInitializationMode without Enter",
         Status::Error,
-        "fmi2ExitInitializationMode",
-        &[ILLEGAL, &instantiated],
-        || exit_init(&s),
-    );
-    expect(
-        &s,
-        "fmi2CancelStep before initialization",
-        Status::Error,
-        "fmi2CancelStep",
         &[ILLEGAL],
-        || cancel_step(&s),
-    );
-    expect(
-        &s,
-        "fmi2GetRealStatus before initialization",
-        Status::Error,
-        "fmi2GetRealStatus",
-        &[ILLEGAL],
-        || {
-            let mut t = 0.0;
-            // SAFETY: live component, writable value.
-            st(unsafe {
-                (s.api.get_real_status)(s.component, status_kind::LAST_SUCCESSFUL_TIME, &mut t)
-            })
-        },
+        before,
+        &[
+            ("fmi2CancelStep", "", &|| cancel_step(&s)),
+            ("fmi2GetRealStatus", "", &real_status),
+        ],
     );
     ok(&s, "fmi2SetupExperiment", || setup(&s, 0.0, None));
     ok(&s, "fmi2EnterInitializationMode", || enter_init(&s));
-    let init = state("InitializationMode");
-    expect(
+    expect_each(
         &s,
-        "fmi2DoStep in initialization mode",
         Status::Error,
-        "fmi2DoStep",
-        &[ILLEGAL, &init],
-        || s.do_step(0.0, h),
-    );
-    expect(
-        &s,
-        "fmi2SetupExperiment in initialization mode",
-        Status::Error,
-        "fmi2SetupExperiment",
-        &[ILLEGAL, &init],
-        || setup(&s, 0.0, None),
-    );
-    expect(
-        &s,
-        "fmi2EnterInitializationMode twice",
-        Status::Error,
-        "fmi2EnterInitializationMode",
-        &[ILLEGAL, &init],
-        || enter_init(&s),
-    );
-    expect(
-        &s,
-        "fmi2Terminate in initialization mode",
-        Status::Error,
-        "fmi2Terminate",
-        &[ILLEGAL, &init],
-        || terminate(&s),
+        &[ILLEGAL, &state("InitializationMode")],
+        "in initialization mode",
+        &[
+            ("fmi2DoStep", "", &|| s.do_step(0.0, h)),
+            ("fmi2SetupExperiment", "", &|| setup(&s, 0.0, None)),
+            ("fmi2EnterInitializationMode", "again", &|| enter_init(&s)),
+            ("fmi2Terminate", "", &|| terminate(&s)),
+        ],
     );
     ok(&s, "fmi2ExitInitializationMode", || exit_init(&s));
 
     let complete = state("StepComplete");
-    let bad_calls = |round: u64| {
-        let what = |call: &str| format!("{call} after initialization (round {round})");
-        expect(
-            &s,
-            &what("fmi2SetupExperiment"),
-            Status::Error,
-            "fmi2SetupExperiment",
-            &[ILLEGAL, &complete],
-            || setup(&s, 0.0, None),
-        );
-        expect(
-            &s,
-            &what("fmi2EnterInitializationMode"),
-            Status::Error,
-            "fmi2EnterInitializationMode",
-            &[ILLEGAL, &complete],
-            || enter_init(&s),
-        );
-        expect(
-            &s,
-            &what("fmi2ExitInitializationMode"),
-            Status::Error,
-            "fmi2ExitInitializationMode",
-            &[ILLEGAL, &complete],
-            || exit_init(&s),
-        );
-        expect(
-            &s,
-            &what("fmi2CancelStep"),
-            Status::Error,
-            "fmi2CancelStep",
-            &[ILLEGAL, &complete],
-            || cancel_step(&s),
-        );
-    };
     let mut rows = Vec::new();
-    for chunk in 0..n / 50 {
-        bad_calls(chunk);
-        rows.extend(run(&s, &iface, 0, chunk * 50, 50, h));
+    for round in 0..n / 50 {
+        expect_each(
+            &s,
+            Status::Error,
+            &[ILLEGAL, &complete],
+            &format!("after initialization (round {round})"),
+            &[
+                ("fmi2SetupExperiment", "", &|| setup(&s, 0.0, None)),
+                ("fmi2EnterInitializationMode", "", &|| enter_init(&s)),
+                ("fmi2ExitInitializationMode", "", &|| exit_init(&s)),
+                ("fmi2CancelStep", "", &|| cancel_step(&s)),
+            ],
+        );
+        rows.extend(run(&s, &iface, 0, round * 50, 50, h));
     }
     assert_same(
         &iface,
@@ -1089,39 +1075,20 @@ pub fn illegal_call_sequences<M: Model>(library: &Path) {
     );
 
     ok(&s, "fmi2Terminate", || terminate(&s));
-    let terminated = state("Terminated");
     let t = n as f64 * h;
-    expect(
+    expect_each(
         &s,
-        "fmi2DoStep after fmi2Terminate",
         Status::Error,
-        "fmi2DoStep",
-        &[ILLEGAL, &terminated],
-        || s.do_step(t, h),
-    );
-    expect(
-        &s,
-        "fmi2SetReal after fmi2Terminate",
-        Status::Error,
-        "fmi2SetReal",
-        &[ILLEGAL, &terminated],
-        || s.set_real(&[iface.drive.value_reference], &[0.0]),
-    );
-    expect(
-        &s,
-        "fmi2Terminate twice",
-        Status::Error,
-        "fmi2Terminate",
-        &[ILLEGAL, &terminated],
-        || terminate(&s),
-    );
-    expect(
-        &s,
-        "fmi2CancelStep after fmi2Terminate",
-        Status::Error,
-        "fmi2CancelStep",
-        &[ILLEGAL, &terminated],
-        || cancel_step(&s),
+        &[ILLEGAL, &state("Terminated")],
+        "after fmi2Terminate",
+        &[
+            ("fmi2DoStep", "", &|| s.do_step(t, h)),
+            ("fmi2SetReal", "", &|| {
+                s.set_real(&[iface.drive.value_reference], &[0.0])
+            }),
+            ("fmi2Terminate", "again", &|| terminate(&s)),
+            ("fmi2CancelStep", "", &|| cancel_step(&s)),
+        ],
     );
     // Outputs stay readable after termination and are the last step's.
     assert_same(
@@ -1155,121 +1122,61 @@ pub fn null_pointers<M: Model>(library: &Path) {
         }
         let mut real = [-7.5f64];
         let mut int = [-7i32];
-        let what = |f: &str, case: &str| format!("{f} with {case} {phase}");
+        // Raw pointers, so that the closures below only read their captures.
+        let (real_out, int_out) = (real.as_mut_ptr(), int.as_mut_ptr());
+        let (vr_r, vr_i) = (vr_real.as_ptr(), vr_int.as_ptr());
         // SAFETY (all calls below): NULL or one-element arrays; the FMU must
         // check NULL before touching anything.
         unsafe {
-            expect(
+            expect_each(
                 &s,
-                &what("fmi2GetReal", "vr = NULL"),
                 Status::Error,
-                "fmi2GetReal",
                 &[NULL_ARRAY],
-                || st((api.get_real)(c, null(), 1, real.as_mut_ptr())),
-            );
-            expect(
-                &s,
-                &what("fmi2GetReal", "value = NULL"),
-                Status::Error,
-                "fmi2GetReal",
-                &[NULL_ARRAY],
-                || st((api.get_real)(c, vr_real.as_ptr(), 1, null_mut())),
-            );
-            expect(
-                &s,
-                &what("fmi2SetReal", "vr = NULL"),
-                Status::Error,
-                "fmi2SetReal",
-                &[NULL_ARRAY],
-                || st((api.set_real)(c, null(), 1, real.as_ptr())),
-            );
-            expect(
-                &s,
-                &what("fmi2SetReal", "value = NULL"),
-                Status::Error,
-                "fmi2SetReal",
-                &[NULL_ARRAY],
-                || st((api.set_real)(c, vr_real.as_ptr(), 1, null())),
-            );
-            expect(
-                &s,
-                &what("fmi2GetInteger", "vr = NULL"),
-                Status::Error,
-                "fmi2GetInteger",
-                &[NULL_ARRAY],
-                || st((api.get_integer)(c, null(), 1, int.as_mut_ptr())),
-            );
-            expect(
-                &s,
-                &what("fmi2GetInteger", "value = NULL"),
-                Status::Error,
-                "fmi2GetInteger",
-                &[NULL_ARRAY],
-                || st((api.get_integer)(c, vr_int.as_ptr(), 1, null_mut())),
-            );
-            expect(
-                &s,
-                &what("fmi2SetInteger", "vr = NULL"),
-                Status::Error,
-                "fmi2SetInteger",
-                &[NULL_ARRAY],
-                || st((api.set_integer)(c, null(), 1, int.as_ptr())),
-            );
-            expect(
-                &s,
-                &what("fmi2SetInteger", "value = NULL"),
-                Status::Error,
-                "fmi2SetInteger",
-                &[NULL_ARRAY],
-                || st((api.set_integer)(c, vr_int.as_ptr(), 1, null())),
-            );
-            expect(
-                &s,
-                &what("fmi2GetBoolean", "vr = NULL"),
-                Status::Error,
-                "fmi2GetBoolean",
-                &[NULL_ARRAY],
-                || st((api.get_boolean)(c, null(), 1, int.as_mut_ptr())),
-            );
-            expect(
-                &s,
-                &what("fmi2GetBoolean", "value = NULL"),
-                Status::Error,
-                "fmi2GetBoolean",
-                &[NULL_ARRAY],
-                || st((api.get_boolean)(c, vr_int.as_ptr(), 1, null_mut())),
-            );
-            expect(
-                &s,
-                &what("fmi2SetBoolean", "vr = NULL"),
-                Status::Error,
-                "fmi2SetBoolean",
-                &[NULL_ARRAY],
-                || st((api.set_boolean)(c, null(), 1, int.as_ptr())),
-            );
-            expect(
-                &s,
-                &what("fmi2SetBoolean", "value = NULL"),
-                Status::Error,
-                "fmi2SetBoolean",
-                &[NULL_ARRAY],
-                || st((api.set_boolean)(c, vr_int.as_ptr(), 1, null())),
-            );
-            expect(
-                &s,
-                &what("fmi2GetString", "value = NULL"),
-                Status::Error,
-                "fmi2GetString",
-                &[NULL_ARRAY],
-                || st((api.get_string)(c, vr_int.as_ptr(), 1, null_mut())),
-            );
-            expect(
-                &s,
-                &what("fmi2SetString", "value = NULL"),
-                Status::Error,
-                "fmi2SetString",
-                &[NULL_ARRAY],
-                || st((api.set_string)(c, vr_int.as_ptr(), 1, null())),
+                phase,
+                &[
+                    ("fmi2GetReal", "with vr = NULL", &|| {
+                        st((api.get_real)(c, null(), 1, real_out))
+                    }),
+                    ("fmi2GetReal", "with value = NULL", &|| {
+                        st((api.get_real)(c, vr_r, 1, null_mut()))
+                    }),
+                    ("fmi2SetReal", "with vr = NULL", &|| {
+                        st((api.set_real)(c, null(), 1, real_out))
+                    }),
+                    ("fmi2SetReal", "with value = NULL", &|| {
+                        st((api.set_real)(c, vr_r, 1, null()))
+                    }),
+                    ("fmi2GetInteger", "with vr = NULL", &|| {
+                        st((api.get_integer)(c, null(), 1, int_out))
+                    }),
+                    ("fmi2GetInteger", "with value = NULL", &|| {
+                        st((api.get_integer)(c, vr_i, 1, null_mut()))
+                    }),
+                    ("fmi2SetInteger", "with vr = NULL", &|| {
+                        st((api.set_integer)(c, null(), 1, int_out))
+                    }),
+                    ("fmi2SetInteger", "with value = NULL", &|| {
+                        st((api.set_integer)(c, vr_i, 1, null()))
+                    }),
+                    ("fmi2GetBoolean", "with vr = NULL", &|| {
+                        st((api.get_boolean)(c, null(), 1, int_out))
+                    }),
+                    ("fmi2GetBoolean", "with value = NULL", &|| {
+                        st((api.get_boolean)(c, vr_i, 1, null_mut()))
+                    }),
+                    ("fmi2SetBoolean", "with vr = NULL", &|| {
+                        st((api.set_boolean)(c, null(), 1, int_out))
+                    }),
+                    ("fmi2SetBoolean", "with value = NULL", &|| {
+                        st((api.set_boolean)(c, vr_i, 1, null()))
+                    }),
+                    ("fmi2GetString", "with value = NULL", &|| {
+                        st((api.get_string)(c, vr_i, 1, null_mut()))
+                    }),
+                    ("fmi2SetString", "with value = NULL", &|| {
+                        st((api.set_string)(c, vr_i, 1, null()))
+                    }),
+                ],
             );
             assert_eq!(real[0], -7.5, "a refused fmi2GetReal wrote its output");
             assert_eq!(
@@ -1282,136 +1189,125 @@ pub fn null_pointers<M: Model>(library: &Path) {
             let misaligned = bytes.as_mut_ptr().add(1) as *mut f64;
             expect(
                 &s,
-                &what("fmi2GetReal", "a misaligned value array"),
+                &format!("fmi2GetReal with a misaligned value array {phase}"),
                 Status::Error,
                 "fmi2GetReal",
                 &[],
-                || st((api.get_real)(c, vr_real.as_ptr(), 1, misaligned)),
+                || st((api.get_real)(c, vr_r, 1, misaligned)),
             );
 
-            for (f, status) in [
-                ("fmi2GetReal", st((api.get_real)(c, null(), 0, null_mut()))),
-                ("fmi2SetReal", st((api.set_real)(c, null(), 0, null()))),
-                (
-                    "fmi2GetInteger",
-                    st((api.get_integer)(c, null(), 0, null_mut())),
-                ),
-                (
-                    "fmi2SetInteger",
-                    st((api.set_integer)(c, null(), 0, null())),
-                ),
-                (
-                    "fmi2GetBoolean",
-                    st((api.get_boolean)(c, null(), 0, null_mut())),
-                ),
-                (
-                    "fmi2SetBoolean",
-                    st((api.set_boolean)(c, null(), 0, null())),
-                ),
-                (
-                    "fmi2GetString",
-                    st((api.get_string)(c, null(), 0, null_mut())),
-                ),
-                ("fmi2SetString", st((api.set_string)(c, null(), 0, null()))),
-            ] {
-                assert_eq!(
-                    status,
-                    Status::Ok,
-                    "{f} with nvr = 0 and NULL arrays {phase}: {}",
-                    show(&s.take_log())
-                );
-            }
-            let _ = s.take_log();
+            let empty = "with nvr = 0 and NULL arrays";
+            expect_each(
+                &s,
+                Status::Ok,
+                &[],
+                phase,
+                &[
+                    ("fmi2GetReal", empty, &|| {
+                        st((api.get_real)(c, null(), 0, null_mut()))
+                    }),
+                    ("fmi2SetReal", empty, &|| {
+                        st((api.set_real)(c, null(), 0, null()))
+                    }),
+                    ("fmi2GetInteger", empty, &|| {
+                        st((api.get_integer)(c, null(), 0, null_mut()))
+                    }),
+                    ("fmi2SetInteger", empty, &|| {
+                        st((api.set_integer)(c, null(), 0, null()))
+                    }),
+                    ("fmi2GetBoolean", empty, &|| {
+                        st((api.get_boolean)(c, null(), 0, null_mut()))
+                    }),
+                    ("fmi2SetBoolean", empty, &|| {
+                        st((api.set_boolean)(c, null(), 0, null()))
+                    }),
+                    ("fmi2GetString", empty, &|| {
+                        st((api.get_string)(c, null(), 0, null_mut()))
+                    }),
+                    ("fmi2SetString", empty, &|| {
+                        st((api.set_string)(c, null(), 0, null()))
+                    }),
+                ],
+            );
 
             expect(
                 &s,
-                &what("fmi2GetFMUstate", "FMUstate = NULL"),
+                &format!("fmi2GetFMUstate with FMUstate = NULL {phase}"),
                 Status::Error,
                 "fmi2GetFMUstate",
                 &[NULL_ARRAY],
                 || st((api.get_fmu_state)(c, null_mut())),
             );
-            ok(&s, &what("fmi2FreeFMUstate", "FMUstate = NULL"), || {
-                st((api.free_fmu_state)(c, null_mut()))
-            });
-            let mut none: FmuState = null_mut();
-            ok(&s, &what("fmi2FreeFMUstate", "*FMUstate = NULL"), || {
-                st((api.free_fmu_state)(c, &mut none))
-            });
+            expect_each(
+                &s,
+                Status::Ok,
+                &[],
+                phase,
+                &[
+                    ("fmi2FreeFMUstate", "with FMUstate = NULL", &|| {
+                        st((api.free_fmu_state)(c, null_mut()))
+                    }),
+                    ("fmi2FreeFMUstate", "with *FMUstate = NULL", &|| {
+                        let mut none: FmuState = null_mut();
+                        st((api.free_fmu_state)(c, &mut none))
+                    }),
+                ],
+            );
             let state = take_state(&s);
-            expect(
-                &s,
-                &what("fmi2SerializedFMUstateSize", "size = NULL"),
-                Status::Error,
-                "fmi2SerializedFMUstateSize",
-                &[NULL_ARRAY],
-                || st((api.serialized_fmu_state_size)(c, state.0, null_mut())),
-            );
-            expect(
-                &s,
-                &what("fmi2SerializeFMUstate", "serializedState = NULL"),
-                Status::Error,
-                "fmi2SerializeFMUstate",
-                &[NULL_ARRAY],
-                || st((api.serialize_fmu_state)(c, state.0, null_mut(), 100)),
-            );
-            let mut out: FmuState = null_mut();
-            expect(
-                &s,
-                &what("fmi2DeSerializeFMUstate", "serializedState = NULL"),
-                Status::Error,
-                "fmi2DeSerializeFMUstate",
-                &[NULL_ARRAY],
-                || st((api.deserialize_fmu_state)(c, null(), 100, &mut out)),
-            );
             let blob = serialize(&s, state);
-            expect(
+            expect_each(
                 &s,
-                &what("fmi2DeSerializeFMUstate", "FMUstate = NULL"),
                 Status::Error,
-                "fmi2DeSerializeFMUstate",
                 &[NULL_ARRAY],
-                || {
-                    st((api.deserialize_fmu_state)(
-                        c,
-                        blob.as_ptr() as *const c_char,
-                        blob.len(),
-                        null_mut(),
-                    ))
-                },
+                phase,
+                &[
+                    ("fmi2SerializedFMUstateSize", "with size = NULL", &|| {
+                        st((api.serialized_fmu_state_size)(c, state.0, null_mut()))
+                    }),
+                    (
+                        "fmi2SerializeFMUstate",
+                        "with serializedState = NULL",
+                        &|| st((api.serialize_fmu_state)(c, state.0, null_mut(), 100)),
+                    ),
+                    (
+                        "fmi2DeSerializeFMUstate",
+                        "with serializedState = NULL",
+                        &|| {
+                            let mut out: FmuState = null_mut();
+                            st((api.deserialize_fmu_state)(c, null(), 100, &mut out))
+                        },
+                    ),
+                    ("fmi2DeSerializeFMUstate", "with FMUstate = NULL", &|| {
+                        let bytes = blob.as_ptr() as *const c_char;
+                        st((api.deserialize_fmu_state)(
+                            c,
+                            bytes,
+                            blob.len(),
+                            null_mut(),
+                        ))
+                    }),
+                ],
             );
             ok(&s, "fmi2FreeFMUstate", || s.free_state(state));
         }
     }
     // SAFETY: live component; NULL value pointers must be refused.
     unsafe {
-        expect(
+        expect_each(
             &s,
-            "fmi2GetRealStatus with value = NULL",
             Status::Error,
-            "fmi2GetRealStatus",
             &[NULL_ARRAY],
-            || {
-                st((api.get_real_status)(
-                    c,
-                    status_kind::LAST_SUCCESSFUL_TIME,
-                    null_mut(),
-                ))
-            },
-        );
-        expect(
-            &s,
-            "fmi2GetBooleanStatus with value = NULL",
-            Status::Error,
-            "fmi2GetBooleanStatus",
-            &[NULL_ARRAY],
-            || {
-                st((api.get_boolean_status)(
-                    c,
-                    status_kind::TERMINATED,
-                    null_mut(),
-                ))
-            },
+            "",
+            &[
+                ("fmi2GetRealStatus", "with value = NULL", &|| {
+                    let kind = status_kind::LAST_SUCCESSFUL_TIME;
+                    st((api.get_real_status)(c, kind, null_mut()))
+                }),
+                ("fmi2GetBooleanStatus", "with value = NULL", &|| {
+                    let kind = status_kind::TERMINATED;
+                    st((api.get_boolean_status)(c, kind, null_mut()))
+                }),
+            ],
         );
         expect(
             &s,
@@ -1545,152 +1441,95 @@ pub fn unknown_value_references<M: Model>(library: &Path) {
     let unknown_text = unknown.to_string();
     let real_vr = iface.real_vr_not_integer();
     let real_text = real_vr.to_string();
+    let int_vr = iface.integer_vr_not_real();
+    let int_text = int_vr.map(|vr| vr.to_string());
+    let int_vr = int_vr.unwrap_or(unknown);
+    let max_text = u32::MAX.to_string();
     let drive = iface.drive.value_reference;
     const SENTINEL: f64 = -12345.678;
+    const INT_SENTINEL: i32 = i32::MIN + 1;
 
     for phase in ["before initialization", "after initialization"] {
         if phase.starts_with("after") {
             initialize(&s);
         }
-        let what = |case: &str| format!("{case} {phase}");
         let before = get_real1(&s, drive);
-
-        let mut out = [SENTINEL; 2];
-        let vrs = [iface.output.value_reference, unknown];
-        // SAFETY (this block): arrays of two elements.
-        expect(
-            &s,
-            &what("fmi2GetReal([output, unknown])"),
-            Status::Error,
-            "fmi2GetReal",
-            &[&unknown_text],
-            || st(unsafe { (api.get_real)(c, vrs.as_ptr(), 2, out.as_mut_ptr()) }),
-        );
-        assert!(
-            out.iter().all(|x| x.to_bits() == SENTINEL.to_bits()),
-            "{}: wrote {out:?}",
-            what("fmi2GetReal with an unknown vr")
-        );
-
-        let mut int = [i32::MIN + 1; 2];
-        let vrs = [real_vr, real_vr];
-        expect(
-            &s,
-            &what("fmi2GetInteger(Real vr)"),
-            Status::Error,
-            "fmi2GetInteger",
-            &[&real_text],
-            || st(unsafe { (api.get_integer)(c, vrs.as_ptr(), 1, int.as_mut_ptr()) }),
-        );
-        assert_eq!(
-            int,
-            [i32::MIN + 1; 2],
-            "{}",
-            what("fmi2GetInteger with a Real vr wrote its output")
-        );
-        expect(
-            &s,
-            &what("fmi2GetInteger(unknown)"),
-            Status::Error,
-            "fmi2GetInteger",
-            &[&unknown_text],
-            || st(unsafe { (api.get_integer)(c, &unknown, 1, int.as_mut_ptr()) }),
-        );
-        expect(
-            &s,
-            &what("fmi2GetBoolean(Real vr)"),
-            Status::Error,
-            "fmi2GetBoolean",
-            &[&real_text],
-            || st(unsafe { (api.get_boolean)(c, &real_vr, 1, int.as_mut_ptr()) }),
-        );
-        assert_eq!(
-            int,
-            [i32::MIN + 1; 2],
-            "{}",
-            what("fmi2GetBoolean wrote its output")
-        );
+        // What the getters write into; raw pointers, so that the closures
+        // below only read their captures.
+        let mut real = [SENTINEL; 2];
+        let mut int = [INT_SENTINEL; 2];
         let mut string: *const c_char = null();
-        expect(
-            &s,
-            &what("fmi2GetString(Real vr)"),
-            Status::Error,
-            "fmi2GetString",
-            &[&real_text],
-            || st(unsafe { (api.get_string)(c, &real_vr, 1, &mut string) }),
-        );
-        assert!(string.is_null(), "fmi2GetString wrote its output");
-        let text = c"x".as_ptr();
-        expect(
-            &s,
-            &what("fmi2SetString(Real vr)"),
-            Status::Error,
-            "fmi2SetString",
-            &[&real_text],
-            || st(unsafe { (api.set_string)(c, &real_vr, 1, &text) }),
-        );
-
-        let vrs = [drive, unknown];
+        let (real_out, int_out) = (real.as_mut_ptr(), int.as_mut_ptr());
+        let string_out = &raw mut string;
+        let output_unknown = [iface.output.value_reference, unknown];
+        let input_unknown = [drive, unknown];
         let values = [before + 0.5, 1.0];
-        expect(
-            &s,
-            &what("fmi2SetReal([input, unknown])"),
-            Status::Error,
-            "fmi2SetReal",
-            &[&unknown_text],
-            || s.set_real(&vrs, &values),
-        );
-        assert_eq!(
-            get_real1(&s, drive).to_bits(),
-            before.to_bits(),
-            "{}",
-            what("a refused fmi2SetReal changed a valid entry of the same call")
-        );
-        expect(
-            &s,
-            &what("fmi2SetInteger(Real vr)"),
-            Status::Error,
-            "fmi2SetInteger",
-            &[&real_text],
-            || s.set_integer(&[real_vr], &[1]),
-        );
-        expect(
-            &s,
-            &what("fmi2SetBoolean(Real vr)"),
-            Status::Error,
-            "fmi2SetBoolean",
-            &[&real_text],
-            || st(unsafe { (api.set_boolean)(c, &real_vr, 1, &1) }),
-        );
-        if let Some(int_vr) = iface.integer_vr_not_real() {
-            let t = int_vr.to_string();
-            expect(
-                &s,
-                &what("fmi2SetReal(Integer vr)"),
-                Status::Error,
-                "fmi2SetReal",
-                &[&t],
-                || s.set_real(&[int_vr], &[1.0]),
+        let text = c"x".as_ptr();
+        let (unknown_t, real_t, max_t) =
+            (Some(&*unknown_text), Some(&*real_text), Some(&*max_text));
+        // (function, the references, the one the log line names, call); a
+        // row whose reference the model does not have (None) is skipped.
+        type Row<'a> = (&'a str, &'a str, Option<&'a str>, &'a dyn Fn() -> Status);
+        // SAFETY (these closures): arrays of at least nvr elements.
+        let rows: [Row; 12] = unsafe {
+            [
+                ("fmi2GetReal", "[output, unknown]", unknown_t, &|| {
+                    st((api.get_real)(c, output_unknown.as_ptr(), 2, real_out))
+                }),
+                ("fmi2GetInteger", "Real vr", real_t, &|| {
+                    st((api.get_integer)(c, &real_vr, 1, int_out))
+                }),
+                ("fmi2GetInteger", "unknown", unknown_t, &|| {
+                    st((api.get_integer)(c, &unknown, 1, int_out))
+                }),
+                ("fmi2GetBoolean", "Real vr", real_t, &|| {
+                    st((api.get_boolean)(c, &real_vr, 1, int_out))
+                }),
+                ("fmi2GetString", "Real vr", real_t, &|| {
+                    st((api.get_string)(c, &real_vr, 1, string_out))
+                }),
+                ("fmi2SetString", "Real vr", real_t, &|| {
+                    st((api.set_string)(c, &real_vr, 1, &text))
+                }),
+                ("fmi2SetReal", "[input, unknown]", unknown_t, &|| {
+                    s.set_real(&input_unknown, &values)
+                }),
+                ("fmi2SetInteger", "Real vr", real_t, &|| {
+                    s.set_integer(&[real_vr], &[1])
+                }),
+                ("fmi2SetBoolean", "Real vr", real_t, &|| {
+                    st((api.set_boolean)(c, &real_vr, 1, &1))
+                }),
+                ("fmi2SetReal", "Integer vr", int_text.as_deref(), &|| {
+                    s.set_real(&[int_vr], &[1.0])
+                }),
+                ("fmi2GetReal", "Integer vr", int_text.as_deref(), &|| {
+                    st((api.get_real)(c, &int_vr, 1, real_out))
+                }),
+                ("fmi2SetReal", "u32::MAX", max_t, &|| {
+                    s.set_real(&[u32::MAX], &[0.0])
+                }),
+            ]
+        };
+        for (function, vrs, needle, call) in rows {
+            let Some(needle) = needle else { continue };
+            let what = format!("{function}({vrs}) {phase}");
+            expect(&s, &what, Status::Error, function, &[needle], call);
+            // Checked after every call, whichever output it could write.
+            assert!(
+                real.iter().all(|x| x.to_bits() == SENTINEL.to_bits())
+                    && int == [INT_SENTINEL; 2]
+                    && string.is_null(),
+                "{what}: a refused call wrote an output: Real {real:?}, Integer/Boolean \
+                 {int:?}, String {string:?}"
             );
-            let mut x = [SENTINEL];
-            expect(
-                &s,
-                &what("fmi2GetReal(Integer vr)"),
-                Status::Error,
-                "fmi2GetReal",
-                &[&t],
-                || st(unsafe { (api.get_real)(c, &int_vr, 1, x.as_mut_ptr()) }),
+            assert_eq!(
+                get_real1(&s, drive).to_bits(),
+                before.to_bits(),
+                "{what}: a refused call changed {} (a valid entry of the same call or not)",
+                iface.drive.name
             );
-            assert_eq!(x[0].to_bits(), SENTINEL.to_bits());
         }
-        expect(
-            &s,
-            &what("fmi2SetReal(u32::MAX)"),
-            Status::Error,
-            "fmi2SetReal",
-            &[&u32::MAX.to_string()],
-            || s.set_real(&[u32::MAX], &[0.0]),
-        );
     }
     ok(&s, "fmi2DoStep after the refused calls", || {
         s.do_step(0.0, nominal_step::<M>())
@@ -1771,48 +1610,13 @@ pub fn input_validation<M: Model>(library: &Path) {
     // A parameter with a rejecting range: refused before initialization.
     for v in M::VARIABLES.iter().filter(|v| {
         v.is_settable()
+            && v.var_type() != VarType::Boolean
             && v.out_of_range == OutOfRange::Reject
             && (v.min.is_some() || v.max.is_some())
     }) {
         let bad = v.max.map_or_else(|| v.min.unwrap() - 1.0, |max| max + 1.0);
-        let needles = [v.name, "outside"];
-        match v.var_type() {
-            VarType::Real => {
-                let before = get_real1(&s, v.value_reference);
-                expect(
-                    &s,
-                    &format!("{} = {bad} (out of range)", v.name),
-                    Status::Error,
-                    "fmi2SetReal",
-                    &needles,
-                    || s.set_real(&[v.value_reference], &[bad]),
-                );
-                assert_eq!(
-                    get_real1(&s, v.value_reference).to_bits(),
-                    before.to_bits(),
-                    "{}: refused value was stored",
-                    v.name
-                );
-            }
-            VarType::Integer => {
-                let before = get_integer1(&s, v.value_reference);
-                expect(
-                    &s,
-                    &format!("{} = {bad} (out of range)", v.name),
-                    Status::Error,
-                    "fmi2SetInteger",
-                    &needles,
-                    || s.set_integer(&[v.value_reference], &[bad as i32]),
-                );
-                assert_eq!(
-                    get_integer1(&s, v.value_reference),
-                    before,
-                    "{}: refused value was stored",
-                    v.name
-                );
-            }
-            VarType::Boolean => {}
-        }
+        let what = format!("{} = {bad} (out of range)", v.name);
+        refuse_set(&s, v, bad, &what, &[v.name, "outside"]);
     }
 
     let fixed_value = iface
@@ -1824,14 +1628,8 @@ pub fn input_validation<M: Model>(library: &Path) {
             &format!("setting fixed parameter {} before initialization", p.name),
             || s.set_real(&[p.value_reference], &[x]),
         );
-        expect(
-            &s,
-            &format!("{} = NaN", p.name),
-            Status::Error,
-            "fmi2SetReal",
-            &[p.name, "not finite"],
-            || s.set_real(&[p.value_reference], &[f64::NAN]),
-        );
+        let what = format!("{} = NaN", p.name);
+        refuse_set(&s, p, f64::NAN, &what, &[p.name, "not finite"]);
     }
 
     for phase in ["before initialization", "after initialization"] {
@@ -1848,20 +1646,8 @@ pub fn input_validation<M: Model>(library: &Path) {
         });
         assert_eq!(get_real1(&s, vr), good);
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            expect(
-                &s,
-                &format!("{} = {bad} {phase}", drive.name),
-                Status::Error,
-                "fmi2SetReal",
-                &[drive.name, "not finite"],
-                || s.set_real(&[vr], &[bad]),
-            );
-            assert_eq!(
-                get_real1(&s, vr).to_bits(),
-                good.to_bits(),
-                "{} = {bad} {phase}: the previous value was not kept",
-                drive.name
-            );
+            let what = format!("{} = {bad} {phase}", drive.name);
+            refuse_set(&s, drive, bad, &what, &[drive.name, "not finite"]);
         }
         // All or nothing: a NaN later in the call keeps the earlier entry.
         expect(
@@ -1879,20 +1665,8 @@ pub fn input_validation<M: Model>(library: &Path) {
         );
 
         let out = iface.output;
-        let before = get_real1(&s, out.value_reference);
-        expect(
-            &s,
-            &format!("setting output {} {phase}", out.name),
-            Status::Error,
-            "fmi2SetReal",
-            &[out.name],
-            || s.set_real(&[out.value_reference], &[1.0]),
-        );
-        assert_eq!(
-            get_real1(&s, out.value_reference).to_bits(),
-            before.to_bits(),
-            "setting an output changed it"
-        );
+        let what = format!("setting output {} {phase}", out.name);
+        refuse_set(&s, out, 1.0, &what, &[out.name]);
 
         if let Some(v) = iface.integer_input {
             let (lo, hi) = (v.min.map(|x| x as i32), v.max.map(|x| x as i32));
@@ -1926,14 +1700,8 @@ pub fn input_validation<M: Model>(library: &Path) {
     }
 
     if let (Some(p), Some(x)) = (iface.fixed_parameter, fixed_value) {
-        expect(
-            &s,
-            &format!("fixed parameter {} after initialization", p.name),
-            Status::Error,
-            "fmi2SetReal",
-            &[p.name, "fixed"],
-            || s.set_real(&[p.value_reference], &[x]),
-        );
+        let what = format!("fixed parameter {} after initialization", p.name);
+        refuse_set(&s, p, x, &what, &[p.name, "fixed"]);
         assert_eq!(get_real1(&s, p.value_reference).to_bits(), x.to_bits());
     }
     for p in M::VARIABLES.iter().filter(|v| {
@@ -2099,30 +1867,21 @@ pub fn do_step_arguments<M: Model>(library: &Path) {
 
     // fmi2SetupExperiment arguments and a non-zero start time.
     let s = instance::<M>(&lib, "setup");
-    expect(
-        &s,
-        "stopTime < startTime",
-        Status::Error,
-        "fmi2SetupExperiment",
-        &["stopTime"],
-        || setup(&s, 10.0, Some(5.0)),
-    );
-    expect(
-        &s,
-        "startTime = NaN",
-        Status::Error,
-        "fmi2SetupExperiment",
-        &["startTime"],
-        || setup(&s, f64::NAN, None),
-    );
-    expect(
-        &s,
-        "stopTime = inf",
-        Status::Error,
-        "fmi2SetupExperiment",
-        &["stopTime"],
-        || setup(&s, 0.0, Some(f64::INFINITY)),
-    );
+    for (what, needle, start, stop) in [
+        ("stopTime < startTime", "stopTime", 10.0, Some(5.0)),
+        ("startTime = NaN", "startTime", f64::NAN, None),
+        ("stopTime = inf", "stopTime", 0.0, Some(f64::INFINITY)),
+    ] {
+        let what = format!("fmi2SetupExperiment with {what}");
+        expect(
+            &s,
+            &what,
+            Status::Error,
+            "fmi2SetupExperiment",
+            &[needle],
+            || setup(&s, start, stop),
+        );
+    }
     ok(&s, "startTime = 10", || setup(&s, 10.0, None));
     ok(&s, "enter", || enter_init(&s));
     ok(&s, "exit", || exit_init(&s));
@@ -2310,22 +2069,22 @@ pub fn debug_logging<M: Model>(library: &Path) {
     let lib = load(library);
     let name = "abi %s %d 100% instance";
     let s = instance::<M>(&lib, name);
-    expect(
-        &s,
-        "unknown category",
-        Status::Error,
-        "fmi2SetDebugLogging",
-        &["logNope"],
-        || set_debug_logging(&s, true, &["logNope"]),
-    );
-    expect(
-        &s,
-        "a known and an unknown category",
-        Status::Error,
-        "fmi2SetDebugLogging",
-        &["bogus"],
-        || set_debug_logging(&s, true, &["logEvents", "bogus"]),
-    );
+    for (what, categories) in [
+        ("an unknown category", &["logNope"][..]),
+        ("a known and an unknown category", &["logEvents", "bogus"]),
+    ] {
+        // The line names the unknown one, the last.
+        let needle = categories[categories.len() - 1];
+        let what = format!("fmi2SetDebugLogging with {what}");
+        expect(
+            &s,
+            &what,
+            Status::Error,
+            "fmi2SetDebugLogging",
+            &[needle],
+            || set_debug_logging(&s, true, categories),
+        );
+    }
     ok(&s, "logEvents", || {
         set_debug_logging(&s, true, &["logEvents"])
     });
@@ -2652,6 +2411,50 @@ fn recrc(mut blob: Vec<u8>) -> Vec<u8> {
     blob
 }
 
+/// A copy of `base` with `bytes` written at `at`.
+fn edited(base: &[u8], at: usize, bytes: &[u8]) -> Vec<u8> {
+    let mut b = base.to_vec();
+    b[at..at + bytes.len()].copy_from_slice(bytes);
+    b
+}
+
+/// A copy of the framed `blob` with `bytes` written at `at` of its header
+/// and a valid CRC.
+fn with_header(blob: &[u8], at: usize, bytes: &[u8]) -> Vec<u8> {
+    recrc(edited(blob, at, bytes))
+}
+
+/// Deterministic xorshift64 for random payloads (a seed gives the same cases
+/// on every run).
+fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    }
+}
+
+/// fmi2DeSerializeFMUstate refuses `bytes` with `fmi2Error` and a line that
+/// contains every needle, and leaves `*target` (the caller's state pointer)
+/// as it was.
+#[track_caller]
+fn refuse_blob(s: &Slave, what: &str, needles: &[&str], bytes: &[u8], target: &mut FmuState) {
+    let before = *target;
+    expect(
+        s,
+        what,
+        Status::Error,
+        "fmi2DeSerializeFMUstate",
+        needles,
+        || deserialize_into(s, bytes, target),
+    );
+    assert_eq!(
+        *target, before,
+        "{what}: a refused fmi2DeSerializeFMUstate changed the state pointer"
+    );
+}
+
 /// Positions `0..len` to corrupt: all of them up to `limit`; beyond that the
 /// first 192 (frame header and core fields), the last 64 (end of the payload
 /// and the checksum) and evenly spaced ones in between.
@@ -2725,19 +2528,7 @@ fn corrupt_state_blobs_body<M: Model>(library: &Path, progress: &Mutex<String>) 
     let mut target = good.0;
     let refused = |what: &str, bytes: &[u8], target: &mut FmuState| {
         note(what);
-        let before = *target;
-        expect(
-            &s,
-            what,
-            Status::Error,
-            "fmi2DeSerializeFMUstate",
-            &[],
-            || deserialize_into(&s, bytes, target),
-        );
-        assert_eq!(
-            *target, before,
-            "{what}: a refused fmi2DeSerializeFMUstate changed the state pointer"
-        );
+        refuse_blob(&s, what, &[], bytes, target);
     };
     for len in sample_positions(blob.len(), 1024) {
         refused(
@@ -2763,13 +2554,9 @@ fn corrupt_state_blobs_body<M: Model>(library: &Path, progress: &Mutex<String>) 
         .expect("own blob")
         .to_vec();
     let frame = |p: &[u8]| fmu_state::frame(&guid, M::STATE_VERSION, p);
+    let edit = |at: usize, bytes: &[u8]| frame(&edited(&payload, at, bytes));
     let length_at = 14 + guid.len();
     let mut forged: Vec<(String, Vec<u8>)> = Vec::new();
-    let with_length = |len: u64| {
-        let mut b = blob.clone();
-        b[length_at..length_at + 8].copy_from_slice(&len.to_le_bytes());
-        recrc(b)
-    };
     for len in [
         u64::MAX,
         fmu_state::MAX_PAYLOAD + 1,
@@ -2777,79 +2564,68 @@ fn corrupt_state_blobs_body<M: Model>(library: &Path, progress: &Mutex<String>) 
         payload.len() as u64 - 1,
         0,
     ] {
-        forged.push((format!("payload length field = {len}"), with_length(len)));
+        let bytes = with_header(&blob, length_at, &len.to_le_bytes());
+        forged.push((format!("payload length field = {len}"), bytes));
     }
-    let mut b = blob.clone();
-    b[12..14].copy_from_slice(&u16::MAX.to_le_bytes());
-    forged.push(("GUID length field = 65535".into(), recrc(b)));
-    let mut b = blob.clone();
-    b[8..10].copy_from_slice(&(fmu_state::FORMAT_VERSION + 1).to_le_bytes());
-    forged.push(("frame format version + 1".into(), recrc(b)));
-    forged.push((
-        "model state version + 1".into(),
-        fmu_state::frame(&guid, M::STATE_VERSION.wrapping_add(1), &payload),
-    ));
     let mut other_guid = guid.clone().into_bytes();
     other_guid[1] = if other_guid[1] == b'0' { b'1' } else { b'0' };
-    forged.push((
-        "another GUID of the same length".into(),
-        fmu_state::frame(
-            std::str::from_utf8(&other_guid).unwrap(),
-            M::STATE_VERSION,
-            &payload,
-        ),
-    ));
-    forged.push((
-        "payload one byte short".into(),
-        frame(&payload[..payload.len() - 1]),
-    ));
+    let other_guid = String::from_utf8(other_guid).unwrap();
     let mut long = payload.clone();
     long.push(0);
-    forged.push(("payload one byte long".into(), frame(&long)));
-    forged.push(("empty payload".into(), frame(&[])));
-    let edit = |at: usize, bytes: &[u8]| {
-        let mut p = payload.clone();
-        p[at..at + bytes.len()].copy_from_slice(bytes);
-        frame(&p)
-    };
+    let version = (fmu_state::FORMAT_VERSION + 1).to_le_bytes();
+    let frames = [
+        (
+            "GUID length field = 65535",
+            with_header(&blob, 12, &u16::MAX.to_le_bytes()),
+        ),
+        ("frame format version + 1", with_header(&blob, 8, &version)),
+        (
+            "model state version + 1",
+            fmu_state::frame(&guid, M::STATE_VERSION.wrapping_add(1), &payload),
+        ),
+        (
+            "another GUID of the same length",
+            fmu_state::frame(&other_guid, M::STATE_VERSION, &payload),
+        ),
+        (
+            "payload one byte short",
+            frame(&payload[..payload.len() - 1]),
+        ),
+        ("payload one byte long", frame(&long)),
+        ("empty payload", frame(&[])),
+    ];
+    forged.extend(frames.map(|(what, bytes)| (what.to_string(), bytes)));
     use core_field::*;
     for code in [0u8, 32, 64, 255] {
         forged.push((format!("machine state code {code}"), edit(MACHINE, &[code])));
     }
-    forged.push((
-        "start time NaN".into(),
-        edit(START, &f64::NAN.to_le_bytes()),
-    ));
-    forged.push((
-        "start time inf".into(),
-        edit(START, &f64::INFINITY.to_le_bytes()),
-    ));
-    forged.push(("stop-time flag 2".into(), edit(HAS_STOP, &[2])));
-    forged.push(("terminated flag 2".into(), edit(TERMINATED, &[2])));
-    forged.push((
-        "elapsed time u64::MAX ns".into(),
-        edit(ELAPSED, &u64::MAX.to_le_bytes()),
-    ));
-    let mut p = payload.clone();
-    p[HAS_STOP] = 1;
-    p[STOP..STOP + 8].copy_from_slice(&f64::NAN.to_le_bytes());
-    forged.push(("stop time NaN".into(), frame(&p)));
-    p[STOP..STOP + 8].copy_from_slice(&(-1.0f64).to_le_bytes());
-    forged.push(("stop time before start time".into(), frame(&p)));
+    let has_stop = edited(&payload, HAS_STOP, &[1]);
+    let core = [
+        ("start time NaN", edit(START, &f64::NAN.to_le_bytes())),
+        ("start time inf", edit(START, &f64::INFINITY.to_le_bytes())),
+        ("stop-time flag 2", edit(HAS_STOP, &[2])),
+        ("terminated flag 2", edit(TERMINATED, &[2])),
+        (
+            "elapsed time u64::MAX ns",
+            edit(ELAPSED, &u64::MAX.to_le_bytes()),
+        ),
+        (
+            "stop time NaN",
+            frame(&edited(&has_stop, STOP, &f64::NAN.to_le_bytes())),
+        ),
+        (
+            "stop time before start time",
+            frame(&edited(&has_stop, STOP, &(-1.0f64).to_le_bytes())),
+        ),
+    ];
+    forged.extend(core.map(|(what, bytes)| (what.to_string(), bytes)));
     if let Some(v) = M::VARIABLES.iter().find(|v| v.is_settable()) {
         if v.var_type() == VarType::Real {
             let nan = edit(FIRST_VARIABLE, &f64::NAN.to_le_bytes());
             forged.push((format!("{} = NaN", v.name), nan));
         }
     }
-    // Random payloads (deterministic xorshift).
-    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-    let mut next = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed
-    };
+    let mut next = xorshift(0x9E37_79B9_7F4A_7C15);
     for i in 0..200 {
         let len = (next() % (2 * payload.len() as u64)) as usize;
         let random: Vec<u8> = (0..len).map(|_| next() as u8).collect();
@@ -2943,15 +2719,8 @@ pub fn foreign_state_rejected<M: Model, O: Model>(library: &Path, other_library:
     } else {
         &[]
     };
-    expect(
-        &s,
-        &format!("fmi2DeSerializeFMUstate of a {} blob", O::MODEL_IDENTIFIER),
-        Status::Error,
-        "fmi2DeSerializeFMUstate",
-        needles,
-        || deserialize_into(&s, &blob, &mut target),
-    );
-    assert!(target.is_null());
+    let what = format!("fmi2DeSerializeFMUstate of a {} blob", O::MODEL_IDENTIFIER);
+    refuse_blob(&s, &what, needles, &blob, &mut target);
     expect(
         &s,
         &format!("fmi2SetFMUstate with a {} state", O::MODEL_IDENTIFIER),
@@ -3062,37 +2831,20 @@ pub fn reset_from_error_state<M: Model>(library: &Path, provoke: impl Fn(&Slave)
         M::MODEL_IDENTIFIER
     );
     const ILLEGAL: &str = "illegal call sequence (state Error)";
-    expect(
+    expect_each(
         &s,
-        "fmi2DoStep in the Error state",
         Status::Error,
-        "fmi2DoStep",
         &[ILLEGAL],
-        || s.do_step(fmu_time_unchecked(&s), h),
-    );
-    expect(
-        &s,
-        "fmi2SetReal in the Error state",
-        Status::Error,
-        "fmi2SetReal",
-        &[ILLEGAL],
-        || s.set_real(&[iface.drive.value_reference], &[0.0]),
-    );
-    expect(
-        &s,
-        "fmi2GetFMUstate in the Error state",
-        Status::Error,
-        "fmi2GetFMUstate",
-        &[ILLEGAL],
-        || s.get_state().0,
-    );
-    expect(
-        &s,
-        "fmi2Terminate in the Error state",
-        Status::Error,
-        "fmi2Terminate",
-        &[ILLEGAL],
-        || terminate(&s),
+        "in the Error state",
+        &[
+            // The time query runs after expect has cleared the log.
+            ("fmi2DoStep", "", &|| s.do_step(fmu_time_unchecked(&s), h)),
+            ("fmi2SetReal", "", &|| {
+                s.set_real(&[iface.drive.value_reference], &[0.0])
+            }),
+            ("fmi2GetFMUstate", "", &|| s.get_state().0),
+            ("fmi2Terminate", "", &|| terminate(&s)),
+        ],
     );
     let (status, _) = s.get_real(&iface.real_outputs);
     assert_eq!(
@@ -3199,153 +2951,86 @@ pub fn unsupported_functions<M: Model>(library: &Path) {
     let order = [1 as c_int];
     let one = [1.0f64];
     let mut out = [-3.25f64];
-    // SAFETY: one-element arrays.
+    let mut string: *const c_char = null();
+    // Raw pointers, so that the closures below only read their captures.
+    let (out_p, string_p) = (out.as_mut_ptr(), &raw mut string);
+    let (input, output, order) = (input.as_ptr(), output.as_ptr(), order.as_ptr());
+    // SAFETY (these closures): one-element arrays, writable values.
+    let set_input_derivatives = unsafe {
+        || {
+            st((api.set_real_input_derivatives)(
+                c,
+                input,
+                1,
+                order,
+                one.as_ptr(),
+            ))
+        }
+    };
+    let unsupported: [Call; 3] = unsafe {
+        [
+            ("fmi2GetDirectionalDerivative", "", &|| {
+                st((api.get_directional_derivative)(
+                    c,
+                    output,
+                    1,
+                    input,
+                    1,
+                    one.as_ptr(),
+                    out_p,
+                ))
+            }),
+            ("fmi2SetRealInputDerivatives", "", &set_input_derivatives),
+            ("fmi2GetRealOutputDerivatives", "", &|| {
+                st((api.get_real_output_derivatives)(
+                    c, output, 1, order, out_p,
+                ))
+            }),
+        ]
+    };
+    let kind = status_kind::DO_STEP_STATUS;
+    let discarded: [Call; 5] = unsafe {
+        [
+            ("fmi2GetStatus", "(fmi2DoStepStatus)", &|| {
+                st((api.get_status)(c, kind, &mut 0))
+            }),
+            ("fmi2GetBooleanStatus", "(fmi2DoStepStatus)", &|| {
+                st((api.get_boolean_status)(c, kind, &mut 7))
+            }),
+            ("fmi2GetRealStatus", "(fmi2DoStepStatus)", &|| {
+                let mut t = f64::NAN;
+                st((api.get_real_status)(c, kind, &mut t))
+            }),
+            ("fmi2GetIntegerStatus", "(fmi2DoStepStatus)", &|| {
+                st((api.get_integer_status)(c, kind, &mut 0))
+            }),
+            ("fmi2GetStringStatus", "(fmi2PendingStatus)", &|| {
+                let kind = status_kind::PENDING_STATUS;
+                st((api.get_string_status)(c, kind, string_p))
+            }),
+        ]
+    };
     expect(
         &s,
         "fmi2SetRealInputDerivatives before initialization",
         Status::Error,
         "fmi2SetRealInputDerivatives",
         &["not supported"],
-        || {
-            st(unsafe {
-                (api.set_real_input_derivatives)(c, input.as_ptr(), 1, order.as_ptr(), one.as_ptr())
-            })
-        },
+        set_input_derivatives,
     );
     initialize(&s);
     ok(&s, "fmi2DoStep", || s.do_step(0.0, nominal_step::<M>()));
-    // SAFETY (this block): one-element arrays.
-    unsafe {
-        expect(
-            &s,
-            "fmi2GetDirectionalDerivative",
-            Status::Error,
-            "fmi2GetDirectionalDerivative",
-            &["not supported"],
-            || {
-                st((api.get_directional_derivative)(
-                    c,
-                    output.as_ptr(),
-                    1,
-                    input.as_ptr(),
-                    1,
-                    one.as_ptr(),
-                    out.as_mut_ptr(),
-                ))
-            },
-        );
-        expect(
-            &s,
-            "fmi2SetRealInputDerivatives",
-            Status::Error,
-            "fmi2SetRealInputDerivatives",
-            &["not supported"],
-            || {
-                st((api.set_real_input_derivatives)(
-                    c,
-                    input.as_ptr(),
-                    1,
-                    order.as_ptr(),
-                    one.as_ptr(),
-                ))
-            },
-        );
-        expect(
-            &s,
-            "fmi2GetRealOutputDerivatives",
-            Status::Error,
-            "fmi2GetRealOutputDerivatives",
-            &["not supported"],
-            || {
-                st((api.get_real_output_derivatives)(
-                    c,
-                    output.as_ptr(),
-                    1,
-                    order.as_ptr(),
-                    out.as_mut_ptr(),
-                ))
-            },
-        );
-        assert_eq!(out[0], -3.25, "an unsupported function wrote its output");
+    expect_each(&s, Status::Error, &["not supported"], "", &unsupported);
+    assert_eq!(out[0], -3.25, "an unsupported function wrote its output");
 
-        let mut flag: c_int = 7;
-        ok(&s, "fmi2GetBooleanStatus(fmi2Terminated)", || {
-            st((api.get_boolean_status)(
-                c,
-                status_kind::TERMINATED,
-                &mut flag,
-            ))
-        });
-        assert_eq!(flag, 0, "fmi2Terminated must be false");
-        let mut value: c_int = 0;
-        expect(
-            &s,
-            "fmi2GetStatus(fmi2DoStepStatus)",
-            Status::Discard,
-            "fmi2GetStatus",
-            &[],
-            || st((api.get_status)(c, status_kind::DO_STEP_STATUS, &mut value)),
-        );
-        expect(
-            &s,
-            "fmi2GetBooleanStatus(fmi2DoStepStatus)",
-            Status::Discard,
-            "fmi2GetBooleanStatus",
-            &[],
-            || {
-                st((api.get_boolean_status)(
-                    c,
-                    status_kind::DO_STEP_STATUS,
-                    &mut flag,
-                ))
-            },
-        );
-        let mut t = f64::NAN;
-        expect(
-            &s,
-            "fmi2GetRealStatus(fmi2DoStepStatus)",
-            Status::Discard,
-            "fmi2GetRealStatus",
-            &[],
-            || {
-                st((api.get_real_status)(
-                    c,
-                    status_kind::DO_STEP_STATUS,
-                    &mut t,
-                ))
-            },
-        );
-        expect(
-            &s,
-            "fmi2GetIntegerStatus",
-            Status::Discard,
-            "fmi2GetIntegerStatus",
-            &[],
-            || {
-                st((api.get_integer_status)(
-                    c,
-                    status_kind::DO_STEP_STATUS,
-                    &mut value,
-                ))
-            },
-        );
-        let mut string: *const c_char = null();
-        expect(
-            &s,
-            "fmi2GetStringStatus(fmi2PendingStatus)",
-            Status::Discard,
-            "fmi2GetStringStatus",
-            &[],
-            || {
-                st((api.get_string_status)(
-                    c,
-                    status_kind::PENDING_STATUS,
-                    &mut string,
-                ))
-            },
-        );
-        assert!(string.is_null());
-    }
+    let mut flag: c_int = 7;
+    ok(&s, "fmi2GetBooleanStatus(fmi2Terminated)", || {
+        // SAFETY: live component, writable value.
+        st(unsafe { (api.get_boolean_status)(c, status_kind::TERMINATED, &mut flag) })
+    });
+    assert_eq!(flag, 0, "fmi2Terminated must be false");
+    expect_each(&s, Status::Discard, &[], "", &discarded);
+    assert!(string.is_null(), "fmi2GetStringStatus wrote its output");
     assert_eq!(
         fmu_time(&s),
         nominal_step::<M>(),
@@ -3417,11 +3102,7 @@ pub fn hostile_state_blobs<M: Model, O: Model>(library: &Path, other_library: &P
         .to_vec();
     let frame = |p: &[u8]| fmu_state::frame(&guid, M::STATE_VERSION, p);
     let length_at = 14 + guid.len();
-    let header = |at: usize, bytes: &[u8]| {
-        let mut b = blob.clone();
-        b[at..at + bytes.len()].copy_from_slice(bytes);
-        recrc(b)
-    };
+    let header = |at: usize, bytes: &[u8]| with_header(&blob, at, bytes);
     type Case = (String, Vec<u8>, &'static [&'static str]);
     let mut cases: Vec<Case> = Vec::new();
     for v in [0u16, 2, 3, 0x100, u16::MAX] {
@@ -3556,13 +3237,7 @@ pub fn hostile_state_blobs<M: Model, O: Model>(library: &Path, other_library: &P
     ] {
         cases.push((format!("{what} (valid CRC)"), bytes, &[]));
     }
-    let mut seed = 0x2545_F491_4F6C_DD1Du64;
-    let mut next = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed
-    };
+    let mut next = xorshift(0x2545_F491_4F6C_DD1D);
     for i in 0..300 {
         let len = match i % 3 {
             0 => payload.len(),
@@ -3605,30 +3280,18 @@ pub fn hostile_state_blobs<M: Model, O: Model>(library: &Path, other_library: &P
 
     let mut target = good.0;
     for (what, bytes, needles) in &cases {
-        let before = target;
-        expect(
-            &s,
-            what,
-            Status::Error,
-            "fmi2DeSerializeFMUstate",
-            needles,
-            || deserialize_into(&s, bytes, &mut target),
-        );
-        assert_eq!(
-            target, before,
-            "{what}: a refused fmi2DeSerializeFMUstate changed the state pointer"
-        );
+        refuse_blob(&s, what, needles, bytes, &mut target);
     }
+    // Into a NULL pointer: a refused blob creates no state.
     let mut fresh: FmuState = null_mut();
-    expect(
+    let truncated = &blob[..blob.len() - 1];
+    refuse_blob(
         &s,
         "a refused blob into a NULL state",
-        Status::Error,
-        "fmi2DeSerializeFMUstate",
         &[],
-        || deserialize_into(&s, &blob[..blob.len() - 1], &mut fresh),
+        truncated,
+        &mut fresh,
     );
-    assert!(fresh.is_null(), "a refused blob created a state");
 
     // The states before initialization are valid.
     for (what, bytes) in [
