@@ -83,3 +83,33 @@ pub fn allocations_while_stepping<M: crate::Model>(
     step(&mut instance, 0);
     count(|| (1..=steps).for_each(|k| step(&mut instance, k)))
 }
+
+/// Asserts that stepping an instance of `M` allocates nothing in any of
+/// `cases`: per case, `configure(instance, case)` before initialization,
+/// then [`allocations_while_stepping`] with `step` for `steps` steps;
+/// `name(case)` says which case failed. First asserts that the counter sees
+/// allocations at all, so a binary without [`CountingAllocator`] as its
+/// global allocator cannot pass.
+pub fn assert_stepping_does_not_allocate<M: crate::Model, C: Copy>(
+    cases: &[C],
+    name: impl Fn(C) -> String,
+    configure: impl Fn(&mut crate::Instance<M>, C),
+    mut step: impl FnMut(&mut crate::Instance<M>, u64),
+    steps: u64,
+) {
+    assert!(
+        count(|| drop(vec![1u8; 16])) >= 1,
+        "the counter sees allocations (is CountingAllocator the #[global_allocator]?)"
+    );
+    for &case in cases {
+        let allocations =
+            allocations_while_stepping::<M>(|instance| configure(instance, case), &mut step, steps);
+        assert_eq!(
+            allocations,
+            0,
+            "{}, {}: allocations in {steps} steps",
+            M::MODEL_IDENTIFIER,
+            name(case)
+        );
+    }
+}

@@ -1484,24 +1484,7 @@ impl<'l, M: Model> Fuzzer<'l, M> {
         };
         let mut reals = vec![f64::from_bits(SENTINEL_F64); vrs.len()];
         let mut ints = vec![SENTINEL_I32; vrs.len()];
-        let mut scratch = [0u64; 8];
-        let mis = scratch.as_mut_ptr() as *mut u8;
-        let api = self.api();
-        let c = self.c();
-        let vp = arg(vr_ptr, vrs.as_mut_ptr(), mis) as *const u32;
-        // SAFETY: every pointer is NULL, misaligned (refused unread), or an
-        // array of nvr elements; absurd nvr values are refused unread.
-        let code = unsafe {
-            match ty {
-                VarType::Real => (api.get_real)(c, vp, n, arg(out_ptr, reals.as_mut_ptr(), mis)),
-                VarType::Integer => {
-                    (api.get_integer)(c, vp, n, arg(out_ptr, ints.as_mut_ptr(), mis))
-                }
-                VarType::Boolean => {
-                    (api.get_boolean)(c, vp, n, arg(out_ptr, ints.as_mut_ptr(), mis))
-                }
-            }
-        };
+        let code = self.value_call(f, n, (&mut vrs, vr_ptr), (&mut reals, &mut ints, out_ptr));
         let describe = || {
             format!(
                 "{}(vr = {vrs:?} ({vr_ptr:?}), nvr = {n}, value ({out_ptr:?})) in state {}",
@@ -1564,6 +1547,40 @@ impl<'l, M: Model> Fuzzer<'l, M> {
             }
         }
         true
+    }
+
+    /// `f` (fmi2Get/Set Real, Integer or Boolean) with `nvr = n`, the vr
+    /// array and the Real (`reals`) or Integer/Boolean (`ints`) value array,
+    /// each passed as its `Ptr` says. Both arrays are as long as `vrs`; `n`
+    /// is their length or an absurd count (`gen_vrs`).
+    fn value_call(
+        &self,
+        f: F,
+        n: usize,
+        (vrs, vr_ptr): (&mut [u32], Ptr),
+        (reals, ints, value_ptr): (&mut [f64], &mut [i32], Ptr),
+    ) -> c_int {
+        debug_assert!(n <= vrs.len() || too_long(n, 4));
+        debug_assert!(reals.len() == vrs.len() && ints.len() == vrs.len());
+        let mut scratch = [0u64; 8];
+        let mis = scratch.as_mut_ptr() as *mut u8;
+        let (api, c) = (self.api(), self.c());
+        let vp = arg(vr_ptr, vrs.as_mut_ptr(), mis) as *const u32;
+        let rp = arg(value_ptr, reals.as_mut_ptr(), mis);
+        let ip = arg(value_ptr, ints.as_mut_ptr(), mis);
+        // SAFETY: every pointer is NULL, misaligned (refused unread), or an
+        // array of nvr elements; absurd nvr values are refused unread.
+        unsafe {
+            match f {
+                F::GetReal => (api.get_real)(c, vp, n, rp),
+                F::GetInteger => (api.get_integer)(c, vp, n, ip),
+                F::GetBoolean => (api.get_boolean)(c, vp, n, ip),
+                F::SetReal => (api.set_real)(c, vp, n, rp),
+                F::SetInteger => (api.set_integer)(c, vp, n, ip),
+                F::SetBoolean => (api.set_boolean)(c, vp, n, ip),
+                _ => unreachable!("{} is not a value getter or setter", f.name()),
+            }
+        }
     }
 
     /// Set the diverging parameter and excite the model through the drive
@@ -1645,23 +1662,7 @@ impl<'l, M: Model> Fuzzer<'l, M> {
         }
         let mut reals: Vec<f64> = values.iter().map(|&b| f64::from_bits(b)).collect();
         let mut ints: Vec<i32> = values.iter().map(|&b| b as u32 as i32).collect();
-        let mut scratch = [0u64; 8];
-        let mis = scratch.as_mut_ptr() as *mut u8;
-        let api = self.api();
-        let c = self.c();
-        let vp = arg(vr_ptr, vrs.as_mut_ptr(), mis) as *const u32;
-        // SAFETY: NULL, misaligned (refused unread) or arrays of nvr elements.
-        let code = unsafe {
-            match ty {
-                VarType::Real => (api.set_real)(c, vp, n, arg(value_ptr, reals.as_mut_ptr(), mis)),
-                VarType::Integer => {
-                    (api.set_integer)(c, vp, n, arg(value_ptr, ints.as_mut_ptr(), mis))
-                }
-                VarType::Boolean => {
-                    (api.set_boolean)(c, vp, n, arg(value_ptr, ints.as_mut_ptr(), mis))
-                }
-            }
-        };
+        let code = self.value_call(f, n, (&mut vrs, vr_ptr), (&mut reals, &mut ints, value_ptr));
         let describe = || {
             let shown: Vec<String> = values
                 .iter()
@@ -2039,28 +2040,55 @@ impl<'l, M: Model> Fuzzer<'l, M> {
             )
         };
         let got = self.finish(F::GetFMUstate, &exp, code, &describe)?;
-        let handle = slot[0] as usize;
+        self.adopt_handle(
+            F::GetFMUstate,
+            got,
+            existing,
+            slot[0] as usize,
+            &describe,
+            |this| Snap {
+                blob: None,
+                ..this.sh.clone()
+            },
+        )
+    }
+
+    /// Checks the handle that fmi2GetFMUstate or fmi2DeSerializeFMUstate
+    /// (`f`) wrote over `existing`, and records the state `snap` builds under
+    /// it: a refused call must leave the handle alone, an accepted one must
+    /// reuse a live `existing` state or return a new non-NULL handle.
+    fn adopt_handle(
+        &mut self,
+        f: F,
+        got: Status,
+        existing: usize,
+        handle: usize,
+        describe: &dyn Fn() -> String,
+        snap: impl FnOnce(&Self) -> Snap,
+    ) -> Option<usize> {
         if got != Status::Ok {
             if handle != existing {
                 self.effect_violation(
-                    F::GetFMUstate,
+                    f,
                     "a refused call wrote the state pointer".into(),
                     describe(),
                 );
             }
             return None;
         }
-        let snap = Snap {
-            blob: None,
-            ..self.sh.clone()
-        };
+        let snap = snap(self);
         match self.is_live(existing) {
             Some(i) => {
                 if handle != existing {
+                    let verb = if f == F::GetFMUstate {
+                        "update"
+                    } else {
+                        "reuse"
+                    };
                     self.effect_violation(
-                        F::GetFMUstate,
+                        f,
                         format!(
-                            "did not update the given state {existing:#x} but returned {handle:#x}"
+                            "did not {verb} the given state {existing:#x} but returned {handle:#x}"
                         ),
                         describe(),
                     );
@@ -2071,7 +2099,7 @@ impl<'l, M: Model> Fuzzer<'l, M> {
             None => {
                 if handle == 0 || self.is_live(handle).is_some() {
                     self.effect_violation(
-                        F::GetFMUstate,
+                        f,
                         format!("returned {handle:#x}, which is NULL or already in use"),
                         describe(),
                     );
@@ -2730,48 +2758,20 @@ impl<'l, M: Model> Fuzzer<'l, M> {
             )
         };
         let got = self.finish(F::DeSerializeFMUstate, &exp, code, &describe)?;
-        let handle = slot[0] as usize;
-        if got != Status::Ok {
-            if handle != existing {
-                self.effect_violation(
-                    F::DeSerializeFMUstate,
-                    "a refused call wrote the state pointer".into(),
-                    describe(),
-                );
-            }
-            return None;
-        }
-        let mut snap = blob.valid.clone().expect("predicted");
-        if snap.blob.is_none() {
-            snap.blob = Some(Rc::new(blob.bytes.clone()));
-        }
-        match self.is_live(existing) {
-            Some(i) => {
-                if handle != existing {
-                    self.effect_violation(
-                        F::DeSerializeFMUstate,
-                        format!(
-                            "did not reuse the given state {existing:#x} but returned {handle:#x}"
-                        ),
-                        describe(),
-                    );
-                    return None;
+        self.adopt_handle(
+            F::DeSerializeFMUstate,
+            got,
+            existing,
+            slot[0] as usize,
+            &describe,
+            |_| {
+                let mut snap = blob.valid.clone().expect("predicted");
+                if snap.blob.is_none() {
+                    snap.blob = Some(Rc::new(blob.bytes.clone()));
                 }
-                self.live[i].1 = snap;
-            }
-            None => {
-                if handle == 0 || self.is_live(handle).is_some() {
-                    self.effect_violation(
-                        F::DeSerializeFMUstate,
-                        format!("returned {handle:#x}, which is NULL or already in use"),
-                        describe(),
-                    );
-                    return None;
-                }
-                self.live.push((handle, snap));
-            }
-        }
-        Some(handle)
+                snap
+            },
+        )
     }
 
     /// Take a state (sometimes through serialize + deserialize) and restore
@@ -3312,6 +3312,20 @@ impl<'l, M: Model> Fuzzer<'l, M> {
         self.finish(f, &Expect::OK, code, &describe) == Some(Status::Ok)
     }
 
+    /// The next call of the reference sequence, `legal`, after [`inject`]ed
+    /// ones: whether the episode goes on.
+    ///
+    /// [`inject`]: Self::inject
+    fn injected_then_legal(
+        &mut self,
+        f: F,
+        what: &str,
+        call: impl FnOnce(&Api, Component) -> c_int,
+    ) -> bool {
+        self.inject();
+        !self.broken && self.legal(f, what, call)
+    }
+
     /// The outputs now, as bits (legal getters).
     fn observe(&mut self) -> Option<Vec<u64>> {
         let reals = self.t.real_outputs.clone();
@@ -3340,62 +3354,46 @@ impl<'l, M: Model> Fuzzer<'l, M> {
         let episode = self.report.reference_episodes;
         let h = M::DEFAULT_EXPERIMENT.step_size;
         let drive = M::VARIABLES[self.t.drive].value_reference;
-        self.inject();
-        if self.broken || !self.legal(F::Reset, "fmi2Reset", |api, c| unsafe { (api.reset)(c) }) {
+        if !self.injected_then_legal(F::Reset, "fmi2Reset", |api, c| unsafe { (api.reset)(c) }) {
             return;
         }
         self.sh = Self::fresh_snap(&self.t);
-        self.inject();
-        if self.broken
-            || !self.legal(
-                F::SetupExperiment,
-                "fmi2SetupExperiment(0, no stop time)",
-                |api, c| unsafe { (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0) },
-            )
-        {
+        if !self.injected_then_legal(
+            F::SetupExperiment,
+            "fmi2SetupExperiment(0, no stop time)",
+            |api, c| unsafe { (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0) },
+        ) {
             return;
         }
-        self.inject();
-        if self.broken
-            || !self.legal(
-                F::EnterInitializationMode,
-                "fmi2EnterInitializationMode",
-                |api, c| unsafe { (api.enter_initialization_mode)(c) },
-            )
-        {
+        if !self.injected_then_legal(
+            F::EnterInitializationMode,
+            "fmi2EnterInitializationMode",
+            |api, c| unsafe { (api.enter_initialization_mode)(c) },
+        ) {
             return;
         }
         self.sh.machine = MachineState::InitializationMode;
-        self.inject();
-        if self.broken
-            || !self.legal(
-                F::ExitInitializationMode,
-                "fmi2ExitInitializationMode",
-                |api, c| unsafe { (api.exit_initialization_mode)(c) },
-            )
-        {
+        if !self.injected_then_legal(
+            F::ExitInitializationMode,
+            "fmi2ExitInitializationMode",
+            |api, c| unsafe { (api.exit_initialization_mode)(c) },
+        ) {
             return;
         }
         self.sh.machine = MachineState::StepComplete;
         self.sh.initialized = true;
         for (k, expected) in reference.iter().enumerate() {
             let k = k as u64;
-            self.inject();
             let value = drive_value(k);
-            if self.broken
-                || !self.legal(F::SetReal, "fmi2SetReal(drive input)", |api, c| unsafe {
-                    (api.set_real)(c, &drive, 1, &value)
-                })
-            {
+            if !self.injected_then_legal(F::SetReal, "fmi2SetReal(drive input)", |api, c| unsafe {
+                (api.set_real)(c, &drive, 1, &value)
+            }) {
                 return;
             }
             self.sh.values[self.t.drive] = value.to_bits();
-            self.inject();
-            if self.broken
-                || !self.legal(F::DoStep, "fmi2DoStep", |api, c| unsafe {
-                    (api.do_step)(c, k as f64 * h, h, 1)
-                })
-            {
+            if !self.injected_then_legal(F::DoStep, "fmi2DoStep", |api, c| unsafe {
+                (api.do_step)(c, k as f64 * h, h, 1)
+            }) {
                 return;
             }
             self.sh.elapsed_ns += (h * NS_PER_S).round() as u64;

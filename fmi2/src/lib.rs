@@ -31,6 +31,8 @@ pub mod conformance;
 pub mod fuzz;
 #[cfg(feature = "loader")]
 pub mod loader;
+#[cfg(feature = "loader")]
+pub mod reliability;
 
 pub use export::EXPORTED_FUNCTIONS;
 pub use fmu_state::{StateError, StateReader, StateWriter};

@@ -2,42 +2,34 @@
 //! not allocate, in every strategy: a counting global allocator proves it.
 //! One test per binary, so no other test thread allocates meanwhile.
 
-use fmi2::counting_allocator::{allocations_while_stepping, count, CountingAllocator};
-use fmi2::{Model, Status};
+use fmi2::conformance::value_reference;
+use fmi2::counting_allocator::{assert_stepping_does_not_allocate, CountingAllocator};
+use fmi2::Status;
 use fmu_controller::Controller;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
-fn vr(name: &str) -> u32 {
-    let v = Controller::VARIABLES.iter().find(|v| v.name == name);
-    v.unwrap().value_reference
-}
-
 #[test]
 fn do_step_does_not_allocate() {
-    assert!(
-        count(|| drop(vec![1u8; 16])) >= 1,
-        "the counter sees allocations"
-    );
+    let vr = value_reference::<Controller>;
     let (heading, reference) = (vr("heading"), vr("heading_reference"));
     let outputs = [vr("rudder_command"), vr("heading_error"), vr("cost_adrc")];
-    for (strategy, sea_state) in [(1, 1), (2, 3), (3, 4), (0, 3), (0, -1)] {
-        let allocations = allocations_while_stepping::<Controller>(
-            |c| {
-                let settings = [vr("strategy"), vr("sea_state")];
-                assert_eq!(c.set_integer(&settings, &[strategy, sea_state]), Status::Ok);
-                assert_eq!(c.set_real(&[reference], &[0.14]), Status::Ok);
-            },
-            |c, k| {
-                let psi = 0.1 * (k as f64 * 0.01).sin();
-                let mut values = [0.0; 3];
-                assert_eq!(c.set_real(&[heading], &[psi]), Status::Ok);
-                assert_eq!(c.do_step(k as f64 * 0.01, 0.01), Status::Ok);
-                assert_eq!(c.get_real(&outputs, &mut values), Status::Ok);
-            },
-            5000,
-        );
-        assert_eq!(allocations, 0, "strategy {strategy}, sea state {sea_state}");
-    }
+    let settings = [vr("strategy"), vr("sea_state")];
+    assert_stepping_does_not_allocate::<Controller, _>(
+        &[(1, 1), (2, 3), (3, 4), (0, 3), (0, -1)],
+        |(strategy, sea_state)| format!("strategy {strategy}, sea state {sea_state}"),
+        |c, (strategy, sea_state)| {
+            assert_eq!(c.set_integer(&settings, &[strategy, sea_state]), Status::Ok);
+            assert_eq!(c.set_real(&[reference], &[0.14]), Status::Ok);
+        },
+        |c, k| {
+            let psi = 0.1 * (k as f64 * 0.01).sin();
+            let mut values = [0.0; 3];
+            assert_eq!(c.set_real(&[heading], &[psi]), Status::Ok);
+            assert_eq!(c.do_step(k as f64 * 0.01, 0.01), Status::Ok);
+            assert_eq!(c.get_real(&outputs, &mut values), Status::Ok);
+        },
+        5000,
+    );
 }

@@ -1,8 +1,8 @@
 //! Reliability tests (issue 7) of the built `AuvHeadingController` binary,
 //! driven only through its FMI 2.0 C symbols
 //! (`target/<profile>/deps/libfmu_controller.so`). One test per item of
-//! docs/reliability.md; the checks live in `fmi2::fuzz` and
-//! `fmi2::conformance`, shared with the plant FMU.
+//! docs/reliability.md; the checks live in `fmi2::reliability`,
+//! `fmi2::fuzz` and `fmi2::conformance`, shared with the plant FMU.
 //!
 //! The tests take a common lock so that none runs while another does: the
 //! resident-memory and cost-per-step measurements must not see other tests'
@@ -14,6 +14,7 @@
 use fmi2::conformance as abi;
 use fmi2::fuzz::{self, FuzzConfig};
 use fmi2::loader::{Library, Slave};
+use fmi2::reliability;
 use fmi2::types::status_kind;
 use fmi2::{Model, Status};
 use fmu_controller::Controller;
@@ -59,30 +60,10 @@ fn fuzz_config(calls: u64) -> FuzzConfig {
 #[test]
 fn fuzz_random_call_sequences() {
     let _alone = alone();
-    let calls = fuzz::calls_from_env(100_000);
-    let report = fuzz::fuzz::<Controller>(&library(), &fuzz_config(calls));
-    println!("{report}");
-    assert_eq!(report.violations, 0, "{report}");
-    assert!(report.calls >= calls);
-    assert!(
-        report.functions_not_called().is_empty(),
-        "never called: {:?}",
-        report.functions_not_called()
-    );
+    let cfg = fuzz_config(fuzz::calls_from_env(100_000));
     // No call sequence drives the controller into the Error state: its steps
     // cannot fail once the arguments are accepted.
-    assert_eq!(
-        report.states_not_visited(),
-        ["Error"],
-        "states without a call"
-    );
-    let totals = report.status_totals();
-    assert!(
-        totals[..4].iter().all(|&n| n > 0),
-        "OK, Warning, Discard and Error must all occur: {totals:?}"
-    );
-    // One episode per 2000 random calls plus the episode's own calls.
-    assert!(report.reference_episodes * 5_000 >= calls);
+    reliability::fuzz_random_call_sequences::<Controller>(&library(), &cfg, &["Error"]);
 }
 
 /// Item 3: hostile FMU-state blobs.
@@ -109,23 +90,7 @@ const MEMORY_SLACK_KIB: i64 = 1024;
 #[test]
 fn no_memory_growth_over_10000_instance_lives() {
     let _alone = alone();
-    let report = abi::memory_cycles::<Controller>(&library(), 500, 10_000);
-    println!(
-        "VmRSS after {} warm-up cycles: {:?} KiB, after {} more: {:?} KiB (growth {:?} KiB)",
-        report.warm_up_cycles,
-        report.after_warm_up_kib,
-        report.cycles,
-        report.after_kib,
-        report.growth_kib()
-    );
-    match report.growth_kib() {
-        Some(growth) => assert!(
-            growth <= MEMORY_SLACK_KIB,
-            "resident memory grew by {growth} KiB over {} cycles",
-            report.cycles
-        ),
-        None => eprintln!("no /proc/self/status: resident memory not measured"),
-    }
+    reliability::no_memory_growth::<Controller>(&library(), 500, 10_000, MEMORY_SLACK_KIB);
 }
 
 /// Item 4: what tools/leak_check.sh runs under valgrind (short versions of
@@ -134,13 +99,8 @@ fn no_memory_growth_over_10000_instance_lives() {
 #[ignore = "run under valgrind by tools/leak_check.sh"]
 fn leak_check_driver() {
     let _alone = alone();
-    abi::memory_cycles::<Controller>(&library(), 0, 100);
-    let report = fuzz::fuzz::<Controller>(&library(), &fuzz_config(fuzz::calls_from_env(5_000)));
-    println!("{report}");
-    assert_eq!(report.violations, 0, "{report}");
-    abi::hostile_state_blobs::<Controller, Plant>(&library(), &other_library());
-    abi::fmu_state_before_initialization::<Controller>(&library());
-    abi::parallel_instances_migrating::<Controller>(&library(), 16, 8);
+    let cfg = fuzz_config(fuzz::calls_from_env(5_000));
+    reliability::leak_check_driver::<Controller, Plant>(&library(), &other_library(), &cfg, 100);
     closed_loop(&library(), &other_library(), 20_000, 10_000, 10_000);
 }
 
@@ -161,8 +121,13 @@ struct ClosedLoop {
     switches: i32,
 }
 
-fn check(what: &str, code: i32, s: &Slave) {
-    assert_eq!(code, 0, "{what}: {:?}", s.take_log());
+/// `$s.$f(args)` through the C ABI of instance `$s`, asserting fmi2OK
+/// (`$what` and the instance's log on failure).
+macro_rules! call {
+    ($s:ident . $f:ident ( $($arg:expr),* ), $what:literal) => {
+        let code = ($s.api.$f)($s.component, $($arg),*);
+        assert_eq!(code, 0, "{}: {:?}", $what, $s.take_log());
+    };
 }
 
 /// The controller (fusion, the default) steering the plant (paper waves at
@@ -221,62 +186,24 @@ fn closed_loop(
         let (mut tc, mut tp) = (f64::NAN, f64::NAN);
         // SAFETY: live components, arrays of the stated lengths, writable values.
         unsafe {
-            check(
-                "plant fmi2GetReal",
-                (p.api.get_real)(p.component, &p_heading, 1, &mut psi),
-                &p,
+            call!(p.get_real(&p_heading, 1, &mut psi), "plant fmi2GetReal");
+            call!(c.set_real(&heading, 1, &psi), "controller fmi2SetReal");
+            call!(c.set_real(&reference, 1, &target), "controller fmi2SetReal");
+            call!(c.do_step(t, h, 1), "controller fmi2DoStep");
+            let (n_out, out) = (c_outputs.len(), outputs.as_mut_ptr());
+            call!(
+                c.get_real(c_outputs.as_ptr(), n_out, out),
+                "controller fmi2GetReal"
             );
-            check(
-                "fmi2SetReal",
-                (c.api.set_real)(c.component, &heading, 1, &psi),
-                &c,
-            );
-            check(
-                "fmi2SetReal",
-                (c.api.set_real)(c.component, &reference, 1, &target),
-                &c,
-            );
-            check(
-                "controller fmi2DoStep",
-                (c.api.do_step)(c.component, t, h, 1),
-                &c,
-            );
-            check(
-                "fmi2GetReal",
-                (c.api.get_real)(
-                    c.component,
-                    c_outputs.as_ptr(),
-                    c_outputs.len(),
-                    outputs.as_mut_ptr(),
-                ),
-                &c,
-            );
-            check(
-                "fmi2GetReal",
-                (c.api.get_real)(c.component, &rudder, 1, &mut delta),
-                &c,
-            );
-            check(
-                "plant fmi2SetReal",
-                (p.api.set_real)(p.component, &p_rudder, 1, &delta),
-                &p,
-            );
-            check(
-                "plant fmi2DoStep",
-                (p.api.do_step)(p.component, t, h, 1),
-                &p,
-            );
+            call!(c.get_real(&rudder, 1, &mut delta), "controller fmi2GetReal");
+            call!(p.set_real(&p_rudder, 1, &delta), "plant fmi2SetReal");
+            call!(p.do_step(t, h, 1), "plant fmi2DoStep");
             let kind = status_kind::LAST_SUCCESSFUL_TIME;
-            check(
-                "fmi2GetRealStatus",
-                (c.api.get_real_status)(c.component, kind, &mut tc),
-                &c,
+            call!(
+                c.get_real_status(kind, &mut tc),
+                "controller fmi2GetRealStatus"
             );
-            check(
-                "fmi2GetRealStatus",
-                (p.api.get_real_status)(p.component, kind, &mut tp),
-                &p,
-            );
+            call!(p.get_real_status(kind, &mut tp), "plant fmi2GetRealStatus");
         }
         mismatches += (tc.to_bits() != expected.to_bits()) as u64;
         mismatches += (tp.to_bits() != expected.to_bits()) as u64;

@@ -1,7 +1,8 @@
 //! Reliability tests (issue 7) of the built `AuvHeadingPlant` binary, driven
 //! only through its FMI 2.0 C symbols (`target/<profile>/deps/libfmu_plant.so`).
 //! One test per item of docs/reliability.md; the checks live in
-//! `fmi2::fuzz` and `fmi2::conformance`, shared with the controller FMU.
+//! `fmi2::reliability`, `fmi2::fuzz` and `fmi2::conformance`, shared with
+//! the controller FMU.
 //!
 //! The tests take a common lock so that none runs while another does: the
 //! resident-memory and cost-per-step measurements must not see other tests'
@@ -12,6 +13,7 @@
 
 use fmi2::conformance as abi;
 use fmi2::fuzz::{self, FuzzConfig};
+use fmi2::reliability;
 use fmi2::Status;
 use fmu_controller::Controller;
 use fmu_plant::Plant;
@@ -50,28 +52,8 @@ fn fuzz_config(calls: u64) -> FuzzConfig {
 #[test]
 fn fuzz_random_call_sequences() {
     let _alone = alone();
-    let calls = fuzz::calls_from_env(100_000);
-    let report = fuzz::fuzz::<Plant>(&library(), &fuzz_config(calls));
-    println!("{report}");
-    assert_eq!(report.violations, 0, "{report}");
-    assert!(report.calls >= calls);
-    assert!(
-        report.functions_not_called().is_empty(),
-        "never called: {:?}",
-        report.functions_not_called()
-    );
-    assert!(
-        report.states_not_visited().is_empty(),
-        "no call in {:?}",
-        report.states_not_visited()
-    );
-    let totals = report.status_totals();
-    assert!(
-        totals[..4].iter().all(|&n| n > 0),
-        "OK, Warning, Discard and Error must all occur: {totals:?}"
-    );
-    // One episode per 2000 random calls plus the episode's own calls.
-    assert!(report.reference_episodes * 5_000 >= calls);
+    let cfg = fuzz_config(fuzz::calls_from_env(100_000));
+    reliability::fuzz_random_call_sequences::<Plant>(&library(), &cfg, &[]);
 }
 
 /// Item 3: hostile FMU-state blobs.
@@ -97,23 +79,7 @@ const MEMORY_SLACK_KIB: i64 = 1024;
 #[test]
 fn no_memory_growth_over_10000_instance_lives() {
     let _alone = alone();
-    let report = abi::memory_cycles::<Plant>(&library(), 500, 10_000);
-    println!(
-        "VmRSS after {} warm-up cycles: {:?} KiB, after {} more: {:?} KiB (growth {:?} KiB)",
-        report.warm_up_cycles,
-        report.after_warm_up_kib,
-        report.cycles,
-        report.after_kib,
-        report.growth_kib()
-    );
-    match report.growth_kib() {
-        Some(growth) => assert!(
-            growth <= MEMORY_SLACK_KIB,
-            "resident memory grew by {growth} KiB over {} cycles",
-            report.cycles
-        ),
-        None => eprintln!("no /proc/self/status: resident memory not measured"),
-    }
+    reliability::no_memory_growth::<Plant>(&library(), 500, 10_000, MEMORY_SLACK_KIB);
 }
 
 /// Item 4: what tools/leak_check.sh runs under valgrind (short versions of
@@ -122,13 +88,8 @@ fn no_memory_growth_over_10000_instance_lives() {
 #[ignore = "run under valgrind by tools/leak_check.sh"]
 fn leak_check_driver() {
     let _alone = alone();
-    abi::memory_cycles::<Plant>(&library(), 0, 200);
-    let report = fuzz::fuzz::<Plant>(&library(), &fuzz_config(fuzz::calls_from_env(5_000)));
-    println!("{report}");
-    assert_eq!(report.violations, 0, "{report}");
-    abi::hostile_state_blobs::<Plant, Controller>(&library(), &other_library());
-    abi::fmu_state_before_initialization::<Plant>(&library());
-    abi::parallel_instances_migrating::<Plant>(&library(), 16, 8);
+    let cfg = fuzz_config(fuzz::calls_from_env(5_000));
+    reliability::leak_check_driver::<Plant, Controller>(&library(), &other_library(), &cfg, 200);
 }
 
 /// Item 5: 16 instances stepped from 8 threads.
