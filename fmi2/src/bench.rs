@@ -228,3 +228,27 @@ pub fn print_table<M: Model>(rows: &[Row], memory_budget: usize) {
     }
     println!();
 }
+
+/// The whole bench binary: load the cdylib of `crate_name`, run every case
+/// under criterion and print the budget table. Returns the loaded library
+/// when cases were measured (not under `cargo test`'s `--test`/`--list`), for
+/// a caller's extra measurements.
+pub fn main<M: Model>(crate_name: &str, cases: &[Case], memory_budget: usize) -> Option<Library> {
+    let test_mode = std::env::args().any(|a| a == "--test" || a == "--list");
+    let path = crate::conformance::cdylib_path(crate_name);
+    let library = Library::load(&path).expect("load the cdylib under test");
+    if !test_mode {
+        println!("binary under test: {}", path.display());
+    }
+    let mut criterion = Criterion::default().configure_from_args();
+    let rows: Vec<Row> = cases
+        .iter()
+        .filter_map(|case| run_case::<M>(&mut criterion, &library, case, !test_mode))
+        .collect();
+    criterion.final_summary();
+    if rows.is_empty() {
+        return None;
+    }
+    print_table::<M>(&rows, memory_budget);
+    Some(library)
+}

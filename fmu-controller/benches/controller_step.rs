@@ -28,8 +28,7 @@
 //! and compares the loop step over the first minute with the step after one
 //! simulated hour.
 
-use criterion::Criterion;
-use fmi2::bench::{median, print_table, run_case, Case, Row, Stepper, H, HOUR};
+use fmi2::bench::{median, Case, Stepper, H, HOUR};
 use fmi2::conformance::{cdylib_path, value_reference};
 use fmi2::counting_allocator::CountingAllocator;
 use fmi2::loader::{Library, Slave};
@@ -238,20 +237,7 @@ fn calm_closed_loop(controller: &Library, plant: &Library) {
 }
 
 fn main() {
-    let test_mode = std::env::args().any(|a| a == "--test" || a == "--list");
-    let path = cdylib_path(CRATE);
-    let library = Library::load(&path).expect("load the cdylib under test");
-    if !test_mode {
-        println!("binary under test: {}", path.display());
-    }
-    let mut criterion = Criterion::default().configure_from_args();
-    let rows: Vec<Row> = CASES
-        .iter()
-        .filter_map(|case| run_case::<Fmu>(&mut criterion, &library, case, !test_mode))
-        .collect();
-    criterion.final_summary();
-    if !rows.is_empty() {
-        print_table::<Fmu>(&rows, MEMORY_BUDGET);
+    if let Some(library) = fmi2::bench::main::<Fmu>(CRATE, CASES, MEMORY_BUDGET) {
         let plant = Library::load(&cdylib_path("fmu_plant")).expect("load the plant cdylib");
         calm_closed_loop(&library, &plant);
     }

@@ -19,11 +19,8 @@
 //! the cost over the first simulated minute and after one simulated hour, the
 //! bytes per instance, and the allocations made by 10 000 steps.
 
-use criterion::Criterion;
-use fmi2::bench::{print_table, run_case, Case, Row};
-use fmi2::conformance::cdylib_path;
+use fmi2::bench::Case;
 use fmi2::counting_allocator::CountingAllocator;
-use fmi2::loader::Library;
 use fmu_plant::Plant;
 
 #[global_allocator]
@@ -76,19 +73,5 @@ const CASES: &[Case] = &[
 ];
 
 fn main() {
-    let test_mode = std::env::args().any(|a| a == "--test" || a == "--list");
-    let path = cdylib_path(CRATE);
-    let library = Library::load(&path).expect("load the cdylib under test");
-    if !test_mode {
-        println!("binary under test: {}", path.display());
-    }
-    let mut criterion = Criterion::default().configure_from_args();
-    let rows: Vec<Row> = CASES
-        .iter()
-        .filter_map(|case| run_case::<Fmu>(&mut criterion, &library, case, !test_mode))
-        .collect();
-    criterion.final_summary();
-    if !rows.is_empty() {
-        print_table::<Fmu>(&rows, MEMORY_BUDGET);
-    }
+    fmi2::bench::main::<Fmu>(CRATE, CASES, MEMORY_BUDGET);
 }
