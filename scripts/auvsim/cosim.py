@@ -23,7 +23,10 @@ accumulated ``t += h`` drift), ``k = 0 .. N``:
 2. set the controller inputs: ``heading_reference = reference(t_k)``,
    ``heading = heading_measured(t_k)``, ``sea_state = schedule(t_k)``;
 3. read all controller outputs (``rudder_command`` ...);
-4. set the plant inputs: ``rudder_command``, ``sea_state = schedule(t_k)``;
+4. set the plant inputs: ``rudder_command``, ``sea_state = schedule(t_k)``
+   (the Integer ``sea_state`` inputs of both FMUs are set at the
+   initialization exchange and then only when the schedule changes: an
+   input keeps its value until it is set again);
 5. record sample ``k`` (the values exchanged at ``t_k``);
 6. if ``k < N``: ``fmi2DoStep(t_k, h)`` on the controller, then on the plant.
 
@@ -251,6 +254,7 @@ class ClosedLoop:
             raise
         self.runs = 0
         self._phase = "idle"
+        self._int_inputs_set = False
 
     def _wire(self) -> None:
         """Resolve every value reference used in the loop into :class:`ValueBlock` s."""
@@ -367,6 +371,7 @@ class ClosedLoop:
         for slave in (p, c):
             slave.setup_experiment(experiment.start_time, experiment.stop_time)
             slave.enter_initialization_mode()
+        self._int_inputs_set = False  # after fmi2Reset they hold their start values again
         try:
             self._exchange(reference0, sea_state0, controller_sea_state0)
         except FMICallException as exc:
@@ -388,9 +393,12 @@ class ClosedLoop:
             self._c_in_real.array[1] = heading if heading < TWO_PI else 0.0
         else:
             self._c_in_real.array[1] = self._p_out[0].array[self._i_measured]
-        self._c_in_int.array[0] = controller_sea_state
         self._c_in_real.put()
-        self._c_in_int.put()
+        # An Integer input keeps its value until set again (FMI 2.0 section
+        # 4.2.1), so the sea-state codes are only set when the schedule changes.
+        if controller_sea_state != self._c_in_int.array[0] or not self._int_inputs_set:
+            self._c_in_int.array[0] = controller_sea_state
+            self._c_in_int.put()
         self._phase = "reading the controller outputs"
         for b in self._c_out:
             b.get()
@@ -401,10 +409,11 @@ class ClosedLoop:
             )
         else:
             self._p_in_real.array[0] = self._c_out[0].array[self._i_rudder]
-        if self._p_in_int.size:
-            self._p_in_int.array[0] = sea_state
         self._p_in_real.put()
-        self._p_in_int.put()
+        if self._p_in_int.size and (sea_state != self._p_in_int.array[0] or not self._int_inputs_set):
+            self._p_in_int.array[0] = sea_state
+            self._p_in_int.put()
+        self._int_inputs_set = True
 
     def _loop(
         self,
