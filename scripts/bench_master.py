@@ -6,20 +6,18 @@ Times ``ClosedLoop.run(experiment(Case("fused", strategy), seed))`` (3600
 communication steps of 0.01 s, both FMUs loaded once, ``fmi2Reset`` between
 runs, as the Monte Carlo workers do) and splits the wall time of a run into
 
-* the FMI calls as the master makes them (FMPy's ``fmi2DoStep``,
-  ``fmi2Get*``/``fmi2Set*`` ... methods: FMPy's Python wrapper, the ctypes
-  call and the FMU's native code),
-* of those, the time inside the ctypes function objects (ctypes argument
-  conversion plus the FMU's native code), and
+* the FMI calls: in the loop the C functions the master calls directly
+  (``fmi2DoStep`` and the value blocks' ``fmi2Get*``/``fmi2Set*``: ctypes
+  plus the FMU's native code), around it FMPy's methods (parameters, life
+  cycle), and
 * the master overhead: wall time minus the FMI calls (the loop, the
   exchange, recording, building the result).
 
-Three passes of ``N`` runs each: uninstrumented (the wall time), with every
-FMPy FMI method of both instances wrapped in a ``perf_counter`` accumulator
-(including the functions the master's value blocks captured when it wired
-the loop), and with FMPy's ctypes function objects wrapped instead. The
-instrumentation lives in this script only. The native cost of one
-``fmi2DoStep`` is what ``cargo bench`` reports (docs/performance.md).
+Two passes of ``N`` runs each: uninstrumented (the wall time), and with every
+FMI call wrapped in a ``perf_counter`` accumulator (the timers' own cost per
+call is measured and subtracted). The instrumentation lives in this script
+only. The native cost of one ``fmi2DoStep`` is what ``cargo bench`` reports
+(docs/performance.md).
 """
 
 from __future__ import annotations
@@ -81,28 +79,6 @@ class CallTimer:
         return sum(self.seconds.values())
 
 
-class TimedCFunction:
-    """A stand-in for one of FMPy's ctypes function objects (FMPy's ``_call``
-    reads ``restype``, ``argtypes`` and ``argnames`` from it)."""
-
-    __slots__ = ("argnames", "argtypes", "calls", "function", "key", "restype", "seconds")
-
-    def __init__(self, function: Any, key: str, timer: CallTimer) -> None:
-        self.function = function
-        self.restype = function.restype
-        self.argtypes = function.argtypes
-        self.argnames = getattr(function, "argnames", None)
-        self.key = key
-        self.seconds, self.calls = timer.seconds, timer.calls
-
-    def __call__(self, *args: Any) -> Any:
-        start = time.perf_counter()
-        result = self.function(*args)
-        self.seconds[self.key] += time.perf_counter() - start
-        self.calls[self.key] += 1
-        return result
-
-
 def _value_blocks(obj: Any, depth: int = 2) -> Iterator[ValueBlock]:
     """Every :class:`ValueBlock` reachable from the attributes of ``obj``
     (through lists, tuples and dicts, ``depth`` levels deep)."""
@@ -122,53 +98,41 @@ def _value_blocks(obj: Any, depth: int = 2) -> Iterator[ValueBlock]:
             stack.extend((v, level - 1) for v in value.values())
 
 
-def instrument_methods(loop: ClosedLoop, timer: CallTimer) -> int:
-    """Wrap every FMPy ``fmi2*`` method of both instances, and the get/set
-    functions the master's value blocks captured. Returns the blocks seen."""
+def instrument(loop: ClosedLoop, timer: CallTimer) -> int:
+    """Time every FMI call of both instances: FMPy's ``fmi2*`` methods
+    (``<role>.<kind> (FMPy)``), the C functions the loop fetches with
+    ``raw_function`` and those the value blocks captured when the master
+    wired the loop (``<role>.<kind>``). Returns the blocks re-pointed."""
     roles = []
     for role, slave in (("plant", loop.plant), ("controller", loop.controller)):
         fmu = slave.fmu
         assert fmu is not None
-        roles.append((fmu.component, role))
+        roles.append((slave.component_pointer.value, role))
         for name in list(fmu._functions):
-            setattr(fmu, name, timer.wrap(getattr(fmu, name), f"{role}.{kind_of(name)}"))
+            setattr(fmu, name, timer.wrap(getattr(fmu, name), f"{role}.{kind_of(name)} (FMPy)"))
+        fetch = slave.raw_function
+        slave.raw_function = lambda name, fetch=fetch, role=role: timer.wrap(fetch(name), f"{role}.{kind_of(name)}")
     blocks = 0
     for block in _value_blocks(loop):
-        role = next((r for component, r in roles if component == block._component), "?")
+        role = next((r for component, r in roles if component == block._component.value), "?")
         block._get_fn = timer.wrap(block._get_fn, f"{role}.get")
         block._set_fn = timer.wrap(block._set_fn, f"{role}.set")
         blocks += 1
     return blocks
 
 
-def instrument_ctypes(loop: ClosedLoop, timer: CallTimer) -> None:
-    """Wrap FMPy's ctypes function objects of both instances."""
-    for role, slave in (("plant", loop.plant), ("controller", loop.controller)):
-        fmu = slave.fmu
-        assert fmu is not None
-        for name, function in list(fmu._functions.items()):
-            fmu._functions[name] = TimedCFunction(function, f"{role}.{kind_of(name)}", timer)
-
-
 class _NoOp:
-    """A callable with the attributes FMPy's ``_call`` reads from a ctypes function."""
-
-    restype = None
-    argtypes = None
-    argnames = None
-
     def __call__(self, *args: Any) -> None:
         return None
 
 
-def timer_inflation(kind: str, n: int = 200_000) -> float:
+def timer_inflation(n: int = 200_000) -> float:
     """Seconds that one timed call adds to the accumulated sums beyond the
     call itself: the sum per call of a wrapped no-op minus the cost of calling
-    the no-op directly. ``kind``: ``"method"`` (:meth:`CallTimer.wrap`) or
-    ``"ctypes"`` (:class:`TimedCFunction`)."""
+    the no-op directly."""
     noop = _NoOp()
     timer = CallTimer()
-    wrapped = timer.wrap(noop, "noop") if kind == "method" else TimedCFunction(noop, "noop", timer)
+    wrapped = timer.wrap(noop, "noop")
     for _ in range(n):
         wrapped()
     start = time.perf_counter()
@@ -240,59 +204,44 @@ def main(argv: Sequence[str] | None = None) -> int:
         walls, _, _ = time_runs(loop, args.strategy, seeds)
     wall = summarise(walls)
 
-    # Pass 2: FMPy's FMI methods timed.
-    method_timer = CallTimer()
+    # Pass 2: every FMI call timed.
+    timer = CallTimer()
     with ClosedLoop(plant, controller) as loop:
-        blocks = instrument_methods(loop, method_timer)
-        time_runs(loop, args.strategy, warmup, method_timer)
-        method_walls, per_run, per_run_calls = time_runs(loop, args.strategy, seeds, method_timer)
-    method_seconds = median_by_key(per_run)
-    method_calls = {k: float(v) for k, v in median_by_key(per_run_calls).items()}
-
-    # Pass 3: FMPy's ctypes function objects timed.
-    ctypes_timer = CallTimer()
-    with ClosedLoop(plant, controller) as loop:
-        instrument_ctypes(loop, ctypes_timer)
-        time_runs(loop, args.strategy, warmup, ctypes_timer)
-        _, per_run, _ = time_runs(loop, args.strategy, seeds, ctypes_timer)
-    ctypes_seconds = median_by_key(per_run)
-
-    calls_per_run = sum(method_calls.values())
-    inflation = {kind: timer_inflation(kind) for kind in ("method", "ctypes")}
+        blocks = instrument(loop, timer)
+        time_runs(loop, args.strategy, warmup, timer)
+        timed_walls, per_run, per_run_calls = time_runs(loop, args.strategy, seeds, timer)
+    calls = {k: float(v) for k, v in median_by_key(per_run_calls).items()}
+    inflation = timer_inflation()
     # The timers' own clock reads inside the sums, removed.
-    method_seconds = {k: max(0.0, v - method_calls.get(k, 0.0) * inflation["method"]) for k, v in method_seconds.items()}
-    ctypes_seconds = {k: max(0.0, v - method_calls.get(k, 0.0) * inflation["ctypes"]) for k, v in ctypes_seconds.items()}
-    fmi_method = sum(method_seconds.values())
-    fmi_ctypes = sum(ctypes_seconds.values())
+    seconds = {k: max(0.0, v - calls.get(k, 0.0) * inflation) for k, v in median_by_key(per_run).items()}
+    fmi = sum(seconds.values())
+    direct = sum(v for k, v in seconds.items() if not k.endswith("(FMPy)"))
     mean = wall["median_s"]
-    master = mean - fmi_method
+    master = mean - fmi
 
     print(f"Python master, fused 36 s scenario ({steps} steps of {exp.step_size} s), strategy {args.strategy}, "
           f"{args.runs} runs per pass, FMUs: {plant.name}, {controller.name}")
     print(f"wall time per run: median {mean * 1e3:.1f} ms, mean {wall['mean_s'] * 1e3:.1f} ms, "
           f"min {wall['min_s'] * 1e3:.1f} ms, max {wall['max_s'] * 1e3:.1f} ms "
           f"({mean / steps * 1e6:.2f} us per step, {1 / mean:.2f} runs/s)")
-    print(f"instrumented wall time per run: median {statistics.median(method_walls) * 1e3:.1f} ms "
-          f"({blocks} value blocks re-pointed; the timers' own {inflation['method'] * 1e9:.0f} / "
-          f"{inflation['ctypes'] * 1e9:.0f} ns per call are subtracted from the sums)")
+    print(f"instrumented wall time per run: median {statistics.median(timed_walls) * 1e3:.1f} ms "
+          f"({blocks} value blocks re-pointed; the timers' own {inflation * 1e9:.0f} ns per call are "
+          "subtracted from the sums)")
     print()
-    print("FMI calls per run (median over runs)")
-    print(f"{'role.call':<24} {'calls':>8} {'FMPy method ms':>15} {'ctypes+native ms':>17} {'us/call':>8}")
-    for key in sorted(method_seconds, key=lambda k: -method_seconds[k]):
-        calls = method_calls[key]
-        print(f"{key:<24} {calls:>8.0f} {method_seconds[key] * 1e3:>15.2f} {ctypes_seconds.get(key, 0.0) * 1e3:>17.2f} "
-              f"{method_seconds[key] / calls * 1e6:>8.2f}")
-    print(f"{'all FMI calls':<24} {calls_per_run:>8.0f} {fmi_method * 1e3:>15.2f} {fmi_ctypes * 1e3:>17.2f}")
+    print("FMI calls per run (median over runs; (FMPy): through FMPy's methods, else the C function directly)")
+    print(f"{'role.call':<30} {'calls':>8} {'ms':>8} {'us/call':>8}")
+    for key in sorted(seconds, key=lambda k: -seconds[k]):
+        print(f"{key:<30} {calls[key]:>8.0f} {seconds[key] * 1e3:>8.2f} {seconds[key] / calls[key] * 1e6:>8.2f}")
+    print(f"{'all FMI calls':<30} {sum(calls.values()):>8.0f} {fmi * 1e3:>8.2f}")
     print()
-    print(f"split of the median {mean * 1e3:.1f} ms run: FMI calls {fmi_method * 1e3:.1f} ms ({fmi_method / mean:.0%}; "
-          f"of which ctypes + native {fmi_ctypes * 1e3:.1f} ms, FMPy's Python wrappers "
-          f"{(fmi_method - fmi_ctypes) * 1e3:.1f} ms), master overhead {master * 1e3:.1f} ms ({master / mean:.0%})")
+    print(f"split of the median {mean * 1e3:.1f} ms run: FMI calls {fmi * 1e3:.1f} ms ({fmi / mean:.0%}; "
+          f"of which the loop's direct C calls {direct * 1e3:.1f} ms), master overhead {master * 1e3:.1f} ms "
+          f"({master / mean:.0%})")
 
     if args.json:
         args.json.write_text(json.dumps({
             "strategy": args.strategy, "steps": steps, "runs": args.runs, "wall": wall,
-            "fmi_method_s": method_seconds, "fmi_ctypes_s": ctypes_seconds, "calls": method_calls,
-            "master_overhead_s": master, "timer_inflation_per_call_s": inflation,
+            "fmi_s": seconds, "calls": calls, "master_overhead_s": master, "timer_inflation_per_call_s": inflation,
         }, indent=2))
     return 0
 

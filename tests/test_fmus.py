@@ -15,7 +15,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from auvsim.cosim import ClosedLoop, CoSimResult, Experiment, simulate_closed_loop
+from auvsim.cosim import ClosedLoop, CoSimResult, CoSimulationError, Experiment, simulate_closed_loop
 from auvsim.metrics import heading_error_deg, relative_heading, ssa, step_response_metrics
 from auvsim.profiles import StepReference
 from auvsim.scenarios import STRATEGY_PID, step_experiment
@@ -247,3 +247,17 @@ def test_reset_between_runs_reproduces_results(fmu_pair: tuple[Path, Path]) -> N
     assert not np.array_equal(first.heading, other.heading)
     # A fresh instance gives the same numbers as a reset one.
     _assert_identical(first, simulate_closed_loop(run_a, *fmu_pair))
+
+
+def test_a_refused_call_in_the_loop_names_the_call_and_the_step(fmu_pair: tuple[Path, Path]) -> None:
+    """The loop calls the C functions directly; a refused call still raises,
+    naming the phase, the function and the step, and the pair stays usable."""
+    def reference(t: float) -> float:
+        return math.nan if t >= 1.0 else 0.1
+
+    with ClosedLoop(*fmu_pair) as loop:
+        with pytest.raises(CoSimulationError, match=r"setting the controller inputs failed at step 100 "
+                                                    r"\(t = 1 s\): fmi2SetReal failed with status 3"):
+            loop.run(Experiment(stop_time=2.0, reference=reference))
+        after = loop.run(Experiment(stop_time=2.0, reference=0.1))
+    assert np.all(np.isfinite(after.heading))

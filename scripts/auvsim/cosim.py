@@ -62,13 +62,14 @@ exactly the one described above.
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import fmi2True
+from fmpy.fmi2 import fmi2True, fmi2Warning
 
 from .connection_map import (
     TWO_PI,
@@ -428,22 +429,25 @@ class ClosedLoop:
         """The stepping loop (steps 1-6); everything it touches is resolved beforehand."""
         exchange = self._exchange
         recorded = [(rec, b.array) for rec, (_, b) in zip(records, self._recorded) if b.size]
-        p_fmu, c_fmu = self.plant.fmu, self.controller.fmu
-        assert p_fmu is not None and c_fmu is not None
-        p_step, c_step = p_fmu.fmi2DoStep, c_fmu.fmi2DoStep
-        p_comp, c_comp = p_fmu.component, c_fmu.component
+        p_step, c_step = self.plant.raw_function("fmi2DoStep"), self.controller.raw_function("fmi2DoStep")
+        p_comp, c_comp = self.plant.component_pointer, self.controller.component_pointer
+        step_size, no_prior_state = ctypes.c_double(h), ctypes.c_int(fmi2True)
         k = 0
         try:
             for k in range(n + 1):
-                t = t0 + k * h
                 exchange(reference[k], sea_state[k], controller_sea_state[k])
                 for rec, values in recorded:
                     rec[k] = values
                 if k < n:
+                    t = ctypes.c_double(t0 + k * h)
                     self._phase = "controller fmi2DoStep"
-                    c_step(c_comp, t, h, fmi2True)
+                    status = c_step(c_comp, t, step_size, no_prior_state)
+                    if status > fmi2Warning:
+                        raise FMICallException(function="fmi2DoStep", status=status)
                     self._phase = "plant fmi2DoStep"
-                    p_step(p_comp, t, h, fmi2True)
+                    status = p_step(p_comp, t, step_size, no_prior_state)
+                    if status > fmi2Warning:
+                        raise FMICallException(function="fmi2DoStep", status=status)
         except FMICallException as exc:
             raise CoSimulationError(
                 f"{self._phase} failed at step {k} (t = {t0 + k * h:.6g} s): {exc}"

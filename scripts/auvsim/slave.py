@@ -10,11 +10,17 @@ references always come from the modelDescription, never from constants.
 :class:`ValueBlock` is the hot-loop counterpart: a fixed list of variables of
 one type with their value references and a value buffer resolved once, so a
 co-simulation step makes one FMI call per block and no dictionary look-ups.
+Its calls, and :meth:`FmuSlave.raw_function`'s, go to the C function of the
+library FMPy loaded with every argument pre-built and the status checked
+inline (as FMPy's wrapper does: above ``fmi2Warning`` raises
+``FMICallException``), which takes FMPy's two Python frames and ctypes'
+argument conversion out of the loop.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import shutil
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
@@ -31,7 +37,9 @@ from fmpy.fmi2 import (
     fmi2Real,
     fmi2True,
     fmi2ValueReference,
+    fmi2Warning,
 )
+from fmpy.fmi1 import FMICallException
 from fmpy.model_description import ModelDescription, ScalarVariable
 
 #: A value that can be assigned to a parameter, start value or input.
@@ -181,6 +189,20 @@ class FmuSlave:
                 out[name] = raw.decode("utf-8") if isinstance(raw, bytes) else raw
         return out
 
+    def raw_function(self, name: str) -> ctypes._CFuncPtr:
+        """The C function ``name`` of the loaded binary as a fresh ctypes
+        object without argument types (pass ctypes objects) returning the
+        ``fmi2Status`` as an int. FMPy's own function objects keep their
+        argument types."""
+        function = self._require_fmu().dll[name]
+        function.restype = ctypes.c_int
+        return function
+
+    @property
+    def component_pointer(self) -> ctypes.c_void_p:
+        """The instance's ``fmi2Component`` as a ctypes pointer (for :meth:`raw_function`)."""
+        return ctypes.c_void_p(self._require_fmu().component)
+
     def block(self, names: Sequence[str], type_name: str) -> "ValueBlock":
         """A pre-resolved :class:`ValueBlock` for ``names``, all of declared type ``type_name``."""
         return ValueBlock(self, names, type_name)
@@ -280,13 +302,11 @@ class ValueBlock:
         self._vr = (fmi2ValueReference * max(self.size, 1))(*self.value_references)
         self._buffer = (ctype * max(self.size, 1))()
         self.array: np.ndarray = np.ctypeslib.as_array(self._buffer)[: self.size]
-        self._component = fmu.component
-        if type_name == "Real":
-            self._get_fn, self._set_fn = fmu.fmi2GetReal, fmu.fmi2SetReal
-        elif type_name == "Boolean":
-            self._get_fn, self._set_fn = fmu.fmi2GetBoolean, fmu.fmi2SetBoolean
-        else:
-            self._get_fn, self._set_fn = fmu.fmi2GetInteger, fmu.fmi2SetInteger
+        self._component = slave.component_pointer
+        self._count = ctypes.c_size_t(self.size)
+        prefix = {"Real": "Real", "Boolean": "Boolean"}.get(type_name, "Integer")
+        self._get_name, self._set_name = f"fmi2Get{prefix}", f"fmi2Set{prefix}"
+        self._get_fn, self._set_fn = slave.raw_function(self._get_name), slave.raw_function(self._set_name)
 
     def index(self, name: str) -> int:
         """Position of ``name`` in :attr:`array`."""
@@ -295,12 +315,16 @@ class ValueBlock:
     def get(self) -> None:
         """Read all variables of the block into :attr:`array`."""
         if self.size:
-            self._get_fn(self._component, self._vr, self.size, self._buffer)
+            status = self._get_fn(self._component, self._vr, self._count, self._buffer)
+            if status > fmi2Warning:
+                raise FMICallException(function=self._get_name, status=status)
 
     def put(self) -> None:
         """Write :attr:`array` to all variables of the block."""
         if self.size:
-            self._set_fn(self._component, self._vr, self.size, self._buffer)
+            status = self._set_fn(self._component, self._vr, self._count, self._buffer)
+            if status > fmi2Warning:
+                raise FMICallException(function=self._set_name, status=status)
 
 
 __all__ = ["FmuSlave", "ScalarValue", "ValueBlock"]
