@@ -11,7 +11,7 @@ import pytest
 
 from auvsim import paper
 from auvsim.analysis import SCHEDULED_STRATEGIES, PaperTables, analyse, best_fixed_strategies, segment_ratios
-from auvsim.campaign import fused_cases, run_campaign, step_cases
+from auvsim.campaign import STRATEGY_CODES, fused_cases, run_campaign, step_cases
 
 SEEDS = range(1, 41)
 STRATEGIES = ("PID", "ADRC", "FOADRC")
@@ -63,6 +63,8 @@ def test_table5_overshoot(tables: PaperTables) -> None:
 def test_fig9_fusion_switches_twice_after_the_code_changes(tables: PaperTables) -> None:
     fusion = tables.fused["fusion"]
     assert set(fusion.switch_counts) == {2}
+    expected = tuple(STRATEGY_CODES[s] for s in ("PID", "ADRC", "FOADRC"))
+    assert set(fusion.strategy_sequences) == {expected}, "starts on PID, then ADRC, then FOADRC"
     for first, second in fusion.switch_times:
         assert 12.0 < first <= 16.0 and 24.0 < second <= 28.0, (first, second)
     assert fusion.largest_jump_ratio <= 1.0

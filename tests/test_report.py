@@ -56,7 +56,8 @@ def _tables() -> PaperTables:
         t.fused[st] = FusedRow(segment_peak=(_spread(0.1 * e), _spread(e), _spread(2 * e)), rmse=_spread(e / 3))
     t.fused["fusion"] = FusedRow(
         segment_peak=(_spread(0.1), _spread(0.5), _spread(0.6)), rmse=_spread(0.2),
-        switch_counts=(2, 2, 2), switch_times=((12.01, 24.01),) * 3, min_dwell=12.0, largest_jump_ratio=0.42,
+        switch_counts=(2, 2, 2), switch_times=((12.01, 24.01),) * 3, strategy_sequences=((1, 2, 3),) * 3,
+        min_dwell=12.0, largest_jump_ratio=0.42,
     )
     return t
 
@@ -162,6 +163,7 @@ def test_fused_table_and_switching() -> None:
     assert _row(md, "fusion")[1:] == ["0.100 ± 0", "0.500 ± 0", "0.600 ± 0", "0.200 ± 0"]
     assert _row(md, "switches per run")[1] == "2 in 3/3 runs"
     assert _row(md, "switch times")[1] == "#1: 12.01 s; #2: 24.01 s"
+    assert _row(md, "active strategies")[1] == "PID -> ADRC -> FOADRC in 3/3 runs"
     assert _row(md, "minimum dwell (all runs)")[1] == "12.00 s"
     assert _row(md, "largest rudder jump at a switch / largest step-to-step change within 1 s")[1] == "0.42"
 

@@ -24,7 +24,7 @@ from . import metrics, paper
 from .campaign import STEADY_START, Case, RunRecord, by_case
 
 #: Wave period of the paper-mode wave model, s (w0 = 0.8 rad/s).
-WAVE_PERIOD: float = 2.0 * math.pi / 0.8
+WAVE_PERIOD: float = metrics.WAVE_PERIOD
 #: Time after each sea-state change before the segment's steady window opens, s.
 SEGMENT_SETTLE: float = 4.0
 #: The fused run's sea-state segments.
@@ -66,6 +66,8 @@ class FusedRow:
     rmse: Spread
     switch_counts: tuple[int, ...] = ()
     switch_times: tuple[tuple[float, ...], ...] = ()
+    #: Per run, the strategy at t = 0 followed by the strategy after each switch.
+    strategy_sequences: tuple[tuple[int, ...], ...] = ()
     min_dwell: float = math.inf
     largest_jump_ratio: float = 0.0
     """Largest rudder jump at a switch over the largest step-to-step change within 1 s of it."""
@@ -107,11 +109,9 @@ def overshoot(runs: Sequence[RunRecord]) -> float:
 
 
 def fused_row(runs: Sequence[RunRecord]) -> FusedRow:
-    segment_peak = tuple(
-        Spread.of(steady_error(r, (start + SEGMENT_SETTLE, end)).peak_abs for r in runs)
-        for start, end in SEGMENTS
-    )
-    rmse = Spread.of(float(np.sqrt(np.mean(r.error_deg**2))) for r in runs)
+    per_run = [metrics.segment_steady_errors(r.time, r.error_deg, SEGMENTS, SEGMENT_SETTLE) for r in runs]
+    segment_peak = tuple(Spread.of(errors[i].peak_abs for errors in per_run) for i in range(len(SEGMENTS)))
+    rmse = Spread.of(metrics.rmse(r.heading_deg, r.reference_deg) for r in runs)
     if runs[0].case.strategy != "fusion":
         return FusedRow(segment_peak, rmse)
     stats = [metrics.switch_statistics(r.time, r.active_strategy, r.rudder_deg) for r in runs]
@@ -121,6 +121,8 @@ def fused_row(runs: Sequence[RunRecord]) -> FusedRow:
         segment_peak, rmse,
         switch_counts=tuple(s.count for s in stats),
         switch_times=tuple(tuple(e.time for e in s.events) for s in stats),
+        strategy_sequences=tuple((int(r.active_strategy[0]), *(e.to_strategy for e in s.events))
+                                 for r, s in zip(runs, stats)),
         min_dwell=min(s.min_dwell_s for s in stats),
         largest_jump_ratio=max(jumps, default=0.0),
     )

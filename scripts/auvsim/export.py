@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis
+from . import analysis, metrics
 from .campaign import RunRecord
 
 #: Columns of every run's CSV.
@@ -46,15 +46,15 @@ def write_metrics(runs: Iterable[RunRecord], path: Path) -> Path:
         for run in runs:
             fused = run.case.scenario == "fused"
             steady = analysis.steady_error(run) if not fused else None
-            segments = [analysis.steady_error(run, (a + analysis.SEGMENT_SETTLE, b)).peak_abs
-                        for a, b in analysis.SEGMENTS] if fused else ["", "", ""]
+            segments = [e.peak_abs for e in metrics.segment_steady_errors(
+                run.time, run.error_deg, analysis.SEGMENTS, analysis.SEGMENT_SETTLE)] if fused else ["", "", ""]
             switches = int(np.count_nonzero(np.diff(run.active_strategy))) if fused else ""
             writer.writerow([
                 run.case.scenario, run.case.strategy, run.case.variant, run.seed,
                 *(["", "", "", ""] if steady is None else
                   [f"{steady.peak_abs:.6g}", f"{steady.mean_abs:.6g}", f"{steady.abs_mean:.6g}", f"{steady.rms:.6g}"]),
                 f"{analysis.response_time(run):.6g}" if not fused else "",
-                f"{np.sqrt(np.mean(run.error_deg ** 2)):.6g}",
+                f"{metrics.rmse(run.heading_deg, run.reference_deg):.6g}",
                 *[s if s == "" else f"{s:.6g}" for s in segments], switches,
             ])
     return path

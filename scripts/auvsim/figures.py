@@ -29,7 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (after selecting the backend)
 import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 
-from . import paper  # noqa: E402
+from . import metrics, paper  # noqa: E402
 from .campaign import STEADY_START, Case, RunRecord, by_case  # noqa: E402
 
 #: Resolution of every PNG.
@@ -49,7 +49,7 @@ STRATEGY_VALUES: dict[str, int] = {"PID": 1, "ADRC": 2, "FOADRC": 3}
 #: Smallest half-height of the Fig. 8 zoom around the target, deg.
 ZOOM_MIN_HALF_RANGE: float = 0.1
 #: Wave period of the paper-mode wave model, s (w0 = 0.8 rad/s), used to smooth |e| in Fig. 9.
-WAVE_PERIOD: float = 2.0 * np.pi / 0.8
+WAVE_PERIOD: float = metrics.WAVE_PERIOD
 #: The fused run's sea-state segments (s, s, code).
 FUSED_SEGMENTS: tuple[tuple[float, float, int], ...] = ((0.0, 12.0, 1), (12.0, 24.0, 3), (24.0, 36.0, 4))
 

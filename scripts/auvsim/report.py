@@ -37,7 +37,7 @@ from .analysis import (
     best_fixed_strategies,
     segment_ratios,
 )
-from .campaign import STEADY_START, STEP_DURATION, SWITCHING_VARIANTS
+from .campaign import STEADY_START, STEP_DURATION, STRATEGY_CODES, SWITCHING_VARIANTS
 
 TITLE = "AUV heading control: reproduction of the paper's Section 4.1 (Tables 3-5, Fig. 7-9)"
 
@@ -255,6 +255,16 @@ def _switch_counts(row: FusedRow) -> str:
     return ", ".join(f"{k} in {v}/{total} runs" for k, v in sorted(counts.items()))
 
 
+def _strategy_sequences(row: FusedRow) -> str:
+    if not row.strategy_sequences:
+        return DASH
+    counts = Counter(row.strategy_sequences)
+    total = len(row.strategy_sequences)
+    names = {code: name for name, code in STRATEGY_CODES.items()}
+    return ", ".join(" -> ".join(names.get(v, str(v)) for v in seq) + f" in {n}/{total} runs"
+                     for seq, n in counts.most_common())
+
+
 def _switch_times(row: FusedRow) -> str:
     times = row.switch_times
     if not times:
@@ -296,6 +306,7 @@ def format_fused(tables: PaperTables) -> str:
                   "after 24 s, no chattering):", "",
                   _table(["Quantity", "Value"], [
                       ["switches per run", _switch_counts(fusion)],
+                      ["active strategies", _strategy_sequences(fusion)],
                       ["switch times", _switch_times(fusion)],
                       ["minimum dwell (all runs)", dwell],
                       ["largest rudder jump at a switch / largest step-to-step change within 1 s", jump],
