@@ -58,7 +58,9 @@ def format_summary(tables: analysis.PaperTables) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seeds", type=int, default=40, help="seeds per case (default 40; DESIGN asks >= 40 for overshoot under waves)")
+    parser.add_argument("--seeds", type=int, default=100,
+                        help="seeds per case, 1..N (default 100; DESIGN asks >= 40 for overshoot under waves; "
+                             "the wave gain was calibrated on seeds 1001-1200)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default results/)")
     parser.add_argument("--csv-decimation", type=int, default=10,

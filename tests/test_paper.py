@@ -1,7 +1,8 @@
 """The paper's Section 4.1 results, asserted on fresh co-simulations of the
-built FMUs over 40 seeds (DESIGN section 6: peak errors vary about 20 % from
+built FMUs over 100 seeds (DESIGN section 6: peak errors vary about 20 % from
 seed to seed, so at least 20 seeds for steady-state errors and 40 for
-overshoot under waves)."""
+overshoot under waves). The same seeds as ./reproduce.sh's report; the wave
+gain was calibrated on other seeds (1001-1200, scripts/calibrate_wave_gain.py)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from auvsim import paper
 from auvsim.analysis import SCHEDULED_STRATEGIES, PaperTables, analyse, best_fixed_strategies, segment_ratios
 from auvsim.campaign import STRATEGY_CODES, fused_cases, run_campaign, step_cases
 
-SEEDS = range(1, 41)
+SEEDS = range(1, 101)
 STRATEGIES = ("PID", "ADRC", "FOADRC")
 
 

@@ -17,6 +17,7 @@ from auvsim.report import (
     fmt_deg,
     fmt_ratio,
     format_calibration,
+    format_differences,
     format_figures,
     format_fused,
     format_fused_against_fixed,
@@ -182,6 +183,14 @@ def test_fused_against_the_scheduled_and_the_best_fixed_strategy() -> None:
     assert _row(md, "`costs_only`: schedule_bias 0")[1:] == ["1 in 3/3 runs", "1.20 / 1.10 / 1.00", "0.100"]
     assert "every segment: costs_only." in md
     assert "2.86 at SS1" in md and "2.84 at SS3" in md
+
+
+def test_differences_from_the_paper() -> None:
+    md = format_differences(_tables())
+    # _tables: ours = 2x the paper for PID, 0.5x for ADRC, 1x for FOADRC
+    assert _row(md, 'ADRC / FOADRC at SS4 (paper: "three times")')[1:] == ["1.44", "2.89"]
+    assert _row(md, 'ADRC / PID at SS3 (paper: "less than half")')[1:] == ["0.10", "0.41"]
+    assert "PID 0.00100 deg, ADRC 0.00100 deg, FOADRC 0.00100 deg" in md
 
 
 def test_run_info_calibration_and_figures(tmp_path: Path) -> None:

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,19 +43,17 @@ STRATEGY_CODES: dict[str, int] = {"fusion": 0, "PID": 1, "ADRC": 2, "FOADRC": 3}
 #: Sea-state code of each step scenario.
 SCENARIO_CODES: dict[str, int] = {"no_disturbance": 0, "ss1": 1, "ss3": 3, "ss4": 4}
 #: Parameters tuned for the reproduction, with the reason; the report lists
-#: them. The paper does not publish its disturbance. The plant's default
-#: G_N = 3.7 N m/m (DESIGN section 4) came from matching PID's errors with a
-#: prototype; on this plant and these controllers it leaves ADRC 40 % below
-#: the paper at SS3 and SS4 (0.549 / 0.91, 1.088 / 1.82 deg over 40 seeds)
-#: while FOADRC sits 4-6 % above. The errors scale with G_N, so one factor
-#: moves all cells alike; 4.25 (x 1.15) centres the spread between ADRC's and
-#: FOADRC's ratios inside the +-40 % band.
+#: them. The paper does not publish its disturbance; one factor on the wave
+#: yaw moment moves all Table 3 cells alike. ``scripts/calibrate_wave_gain.py``
+#: derives it on seeds 1001-1200, which the report and the tests (seeds
+#: 1-100) do not use, so the tables are an out-of-sample check.
 CALIBRATION: dict[str, tuple[float, str]] = {
     "wave_gain": (
-        4.25,
-        "RMS wave yaw moment per metre of Hs (plant default 3.7): with 3.7, ADRC's steady errors "
-        "at SS3/SS4 are 0.60 x the paper's and FOADRC's 1.04-1.06 x; scaling the disturbance by "
-        "1.15 centres both inside the +-40 % band (the paper does not publish its disturbance)",
+        3.91,
+        "RMS wave yaw moment per metre of Hs (plant default 3.7), from scripts/calibrate_wave_gain.py on seeds "
+        "1001-1200 (not the report's): ADRC's and FOADRC's SS3/SS4 errors stand 1.8x apart relative to the "
+        "paper, so no gain puts both on it; 3.91 centres the lowest (ADRC, 0.68 x the paper) and the highest "
+        "(FOADRC, 1.23 x) cell in the +-40 % band",
     ),
 }
 
@@ -64,12 +62,12 @@ CALIBRATION: dict[str, tuple[float, str]] = {
 #: They are not overridden by the scenarios; the report lists them.
 TUNED_DEFAULTS: dict[str, tuple[float, str]] = {
     "pid_kp / pid_ki / pid_kd": (0.6, "Kp 0.6, Ki 0, Kd 1.8 s on a filtered rate (paper gives no gains): 10.9 s response, "
-                                 "no overshoot; the plant is type 1, so no integral is needed for the step"),
+                                 "0.2 % overshoot; the plant is type 1, so no integral is needed for the step"),
     "eso_b0": (0.276, "the plant's N_delta / (I_z - N_rdot) in deg/deg; the paper's 0.01 makes the loop fail"),
     "eso_bandwidth": (4.0, "linear ESO w0 = 4 rad/s; the paper's nonlinear ESO (beta 100/300/500, eps 0.0025 deg) "
                       "turns 0.05 deg sensor noise into 4.3 deg rudder noise"),
-    "adrc_td_acceleration": (0.27, "deg/s^2: the 95 % response time of the TD is 4.76 / sqrt(r), so 0.27 gives the "
-                             "paper's 10 s (the paper's r = 5 would give 2 s)"),
+    "adrc_td_acceleration": (0.27, "deg/s^2: the 95 % response time of the TD alone is 4.76 / sqrt(r), so 0.27 aims at "
+                             "the paper's 10 s (the closed loop reaches 95 % in 9.4 s; the paper's r = 5 would give 2 s)"),
     "adrc_k1 / adrc_k2 / adrc_epsilon": (3.0, "k1 = 0.02/b0, k2 = 1.2/b0, eps = 3 deg: eps = 0.0025 deg leaves no "
                                          "small-signal damping (6-30 % overshoot)"),
     "feed_forward": (1.0, "u = u0 + (v2_dot - z3)/b0: without the TD acceleration the loop zero gives 5-17 % overshoot"),
@@ -145,10 +143,11 @@ def switching_variant_cases() -> list[Case]:
     return [Case("fused", "fusion", variant) for variant in SWITCHING_VARIANTS]
 
 
-def experiment(case: Case, seed: int) -> Experiment:
-    """The co-simulation of `case` with plant seed `seed`."""
+def experiment(case: Case, seed: int, calibration: Mapping[str, float] | None = None) -> Experiment:
+    """The co-simulation of `case` with plant seed `seed`; `calibration`
+    replaces the values of :data:`CALIBRATION` (scripts/calibrate_wave_gain.py)."""
     controller = {"strategy": STRATEGY_CODES[case.strategy], **(SWITCHING_VARIANTS[case.variant] if case.variant else {})}
-    plant = {"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()}}
+    plant = {"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()}, **(calibration or {})}
     step = math.radians(paper.STEP_DEG)
     if case.scenario == "fused":
         return Experiment(
@@ -188,10 +187,10 @@ def _start_worker(plant_fmu: str, controller_fmu: str) -> None:
     _worker_loop = ClosedLoop(plant_fmu, controller_fmu)
 
 
-def _run_one(job: tuple[Case, int]) -> RunRecord:
-    case, seed = job
+def _run_one(job: tuple[Case, int, Mapping[str, float] | None]) -> RunRecord:
+    case, seed, calibration = job
     assert _worker_loop is not None, "worker not started"
-    return record(case, seed, _worker_loop.run(experiment(case, seed)))
+    return record(case, seed, _worker_loop.run(experiment(case, seed, calibration)))
 
 
 def run_campaign(
@@ -201,10 +200,12 @@ def run_campaign(
     controller_fmu: str | Path,
     workers: int | None = None,
     progress: bool = True,
+    calibration: Mapping[str, float] | None = None,
 ) -> list[RunRecord]:
     """Run every case for every seed; each worker reuses one loaded pair of
-    FMUs (``fmi2Reset`` between runs). Results come back in job order."""
-    jobs = [(case, seed) for case in cases for seed in seeds]
+    FMUs (``fmi2Reset`` between runs). Results come back in job order.
+    `calibration` replaces values of :data:`CALIBRATION`."""
+    jobs = [(case, seed, calibration) for case in cases for seed in seeds]
     workers = workers or min(len(jobs), os.cpu_count() or 1)
     with ProcessPoolExecutor(workers, initializer=_start_worker,
                              initargs=(str(plant_fmu), str(controller_fmu))) as pool:

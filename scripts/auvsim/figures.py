@@ -338,10 +338,12 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
     """Fig. 9: the fused 36 s run (SS1 0-12 s, SS3 12-24 s, SS4 24-36 s).
 
     (a) heading of PID, ADRC, FOADRC and the fusion for one seed with the
-    8 deg reference; (b) the sea-state code and the fusion's active strategy
-    (every seed overlaid) vs time; (c) the heading error: the one-seed |e| (thin)
-    and the seed-mean |e| smoothed by a centred moving average of half a wave
-    period (thick). Writes ``out/fig9_fusion.png`` and returns its path.
+    8 deg reference; (b) the sea-state code and (c) the fusion's active
+    strategy (every seed overlaid) vs time; (d) the heading error: the
+    one-seed |e| (thin) and the seed-mean |e| smoothed by a centred moving
+    average of half a wave period (thick). The fusion is dashed: it runs the
+    scheduled strategy, so it lies on that strategy's curve for a while (PID
+    in SS1). Writes ``out/fig9_fusion.png`` and returns its path.
     """
     groups = by_case(records)
     strategies = (*paper.STRATEGIES, "fusion")
@@ -360,19 +362,21 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
             ax_h.plot(run.time, run.reference_deg, "k--", lw=1.2, label="reference")
             reference_drawn = True
         lw = 1.8 if strategy == "fusion" else 1.1
-        ax_h.plot(run.time, run.heading_deg, color=COLORS[strategy], lw=lw, label=strategy)
+        ls = "--" if strategy == "fusion" else "-"
+        ax_h.plot(run.time, run.heading_deg, color=COLORS[strategy], lw=lw, ls=ls, label=strategy)
         runs = groups[case]
         n_seeds = max(n_seeds, len(runs))
         ax_e.plot(run.time, np.abs(run.error_deg), color=COLORS[strategy], lw=0.6, alpha=0.35)
         t_mean, abs_mean = _seed_mean_abs_error(runs)
         ax_e.plot(t_mean, _moving_average(abs_mean, t_mean, WAVE_PERIOD / 2), color=COLORS[strategy],
-                  lw=lw + 0.4, label=f"{strategy}: seed-mean |e|, smoothed")
+                  lw=lw + 0.4, ls=ls, label=f"{strategy}: seed-mean |e|, smoothed")
     if not reference_drawn:
         _no_data(ax_h, "the fused scenario")
     else:
         ax_h.legend(loc="lower left", fontsize=8, ncol=5, framealpha=0.9)
     ax_h.set_ylabel("heading [deg]")
-    ax_h.set_title(f"(a) heading, seed {seed}", fontsize=10)
+    ax_h.set_title(f"(a) heading, seed {seed} (fusion dashed: it runs PID in SS1, ADRC in SS3, FOADRC in SS4)",
+                   fontsize=10)
     ax_h.grid(True, alpha=0.4)
     _shade_segments(ax_h, label=True)
 
@@ -405,13 +409,13 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
     ax_act.set_yticks(list(STRATEGY_VALUES.values()), list(STRATEGY_VALUES))
     ax_act.set_ylim(0.5, 3.5)
     ax_act.set_ylabel("active strategy")
-    ax_act.set_title("(b) fusion: active strategy vs time (every seed overlaid)", fontsize=10)
+    ax_act.set_title("(c) fusion: active strategy vs time (every seed overlaid)", fontsize=10)
     ax_act.grid(True, alpha=0.4)
     _shade_segments(ax_act)
 
     ax_e.set_ylabel("|heading error| [deg]")
     ax_e.set_xlabel("time [s]")
-    ax_e.set_title(f"(c) |e|: thin seed {seed}; thick mean of {n_seeds} seed(s), "
+    ax_e.set_title(f"(d) |e|: thin seed {seed}; thick mean of {n_seeds} seed(s), "
                    f"centred moving average over {WAVE_PERIOD / 2:.2f} s", fontsize=10)
     ax_e.set_ylim(bottom=0.0)
     ax_e.grid(True, alpha=0.4)

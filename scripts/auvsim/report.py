@@ -183,7 +183,8 @@ def format_table3(tables: PaperTables) -> str:
     return "\n".join([
         "## Table 3: steady-state error (deg)", "",
         f"Peak |e| over the steady window {STEADY_START:g}-{STEP_DURATION:g} s; ours is mean ± std "
-        f"over {n} seeds, ratio = ours (mean) / paper.", "",
+        f"over {n} seeds (the disturbance-free runs are deterministic: every seed gives the same value), "
+        "ratio = ours (mean) / paper.", "",
         _table(header, rows) if rows else "(no step runs)",
     ])
 
@@ -236,9 +237,11 @@ def format_table5(tables: PaperTables) -> str:
     header, rows = _versus_paper(tables.table5, " (%)", cells)
     return "\n".join([
         "## Table 5: overshoot (%)", "",
-        "max(0, max psi - psi_final) / step of the seed-mean heading with the wave band removed "
-        "(centred moving average over one wave period). Paper values from auvsim.paper.OVERSHOOT "
-        "(a dash where it holds none); no ratio where the paper's value is 0.", "",
+        "max(0, max psi - psi_final) / step of the seed-mean heading, over the whole run; under waves with "
+        "the wave band removed first (centred moving average over one wave period), so the residual wave "
+        "motion of the seed mean, which falls as 1 / sqrt(seeds), counts as well; the disturbance-free "
+        "column is not filtered. Paper values from auvsim.paper.OVERSHOOT (a dash where it holds none); "
+        "no ratio where the paper's value is 0.", "",
         _table(header, rows) if rows else "(no step runs)",
     ])
 
@@ -343,7 +346,7 @@ def format_fused_against_fixed(tables: PaperTables) -> str:
              "Seed-mean steady error per segment (deg). The sea-state schedule (paper Section 3.4) runs "
              f"{' / '.join(SCHEDULED_STRATEGIES)} at SS1 / SS3 / SS4 because each is good enough there and the "
              f"simpler ones come first; the best fixed strategy per segment is {' / '.join(best)}. The paper's "
-             f"Table 3 has the same gaps (PID / FOADRC = {sse[('PID', 'ss1')] / sse[('FOADRC', 'ss1')]:.2f} at "
+             f"Table 3 has gaps of the same kind (PID / FOADRC = {sse[('PID', 'ss1')] / sse[('FOADRC', 'ss1')]:.2f} at "
              f"SS1, ADRC / FOADRC = {sse[('ADRC', 'ss3')] / sse[('FOADRC', 'ss3')]:.2f} at SS3), so a fusion "
              "that follows the schedule matches the strategy it runs, not the best one.", "",
              _table(["Segment", "scheduled strategy", "best fixed strategy", "fusion",
@@ -362,6 +365,54 @@ def format_fused_against_fixed(tables: PaperTables) -> str:
                   f"`campaign.SWITCHING_VARIANTS`): {verdict}.", "",
                   _table(["Supervisor settings", "switches per run", "fusion / best per segment (SS1 / SS3 / SS4)",
                           "RMSE (deg)"], variant_rows)]
+    return "\n".join(lines)
+
+
+def _cell_ratio(tables: PaperTables, a: tuple[str, str], b: tuple[str, str]) -> tuple[float, float] | None:
+    """(ours, paper) of cell a over cell b of Table 3, if both are there."""
+    if a not in tables.table3 or b not in tables.table3:
+        return None
+    sse = paper.STEADY_STATE_ERROR
+    return tables.table3[a].peak.mean / tables.table3[b].peak.mean, sse[a] / sse[b]
+
+
+def format_differences(tables: PaperTables) -> str:
+    """Where the reproduction departs from the paper, beyond the tables' ratios."""
+    lines = ["## Where this reproduction differs from the paper", ""]
+    comparisons = [
+        ("ADRC / FOADRC at SS4 (paper: \"three times\")", ("ADRC", "ss4"), ("FOADRC", "ss4")),
+        ("ADRC / PID at SS3 (paper: \"less than half\")", ("ADRC", "ss3"), ("PID", "ss3")),
+        ("FOADRC / ADRC at SS1", ("FOADRC", "ss1"), ("ADRC", "ss1")),
+        ("PID SS4 / SS3", ("PID", "ss4"), ("PID", "ss3")),
+    ]
+    rows = []
+    for label, a, b in comparisons:
+        pair = _cell_ratio(tables, a, b)
+        if pair is not None:
+            rows.append([label, fmt_fixed(pair[0]), fmt_fixed(pair[1])])
+    if rows:
+        lines += ["Ratios between Table 3 cells (seed means):", "",
+                  _table(["Ratio", "ours", "paper"], rows), ""]
+    calm = {st: tables.table3[(st, "no_disturbance")] for st in paper.STRATEGIES
+            if (st, "no_disturbance") in tables.table3}
+    lines += [
+        "- The SS3 and SS4 columns share one wave realisation per seed: the paper-mode wave model draws "
+        "its noise from a per-seed stream and the sea-state code sets the gain (so that a code change "
+        "mid-run does not change the realisation). SS4 is SS3 scaled by the wave height ratio, with a "
+        "stronger current; their ratios to the paper are nearly equal, and the six SS3/SS4 checks are "
+        "about three independent ones.",
+    ]
+    if calm:
+        lines.append(
+            "- With no disturbance the paper's steady-state errors are exactly 0; ours (peak |e| over "
+            f"{STEADY_START:g}-{STEP_DURATION:g} s) are "
+            + ", ".join(f"{st} {fmt_deg(cell.peak.mean)} deg" for st, cell in calm.items())
+            + ". ADRC's residual is an overshoot of the step that decays slowly (a time constant of about "
+            "2 minutes), not an offset the ESO leaves.")
+    lines += [
+        "- The paper gives no controller gains and no disturbance model; the Calibration section lists "
+        "what we chose and why.",
+    ]
     return "\n".join(lines)
 
 
@@ -434,6 +485,7 @@ def render_report(
         format_table5(tables),
         format_fused(tables),
         format_fused_against_fixed(tables),
+        format_differences(tables),
         format_figures(figures, out),
         format_calibration(calibration),
         HOW_TO_READ,
@@ -457,6 +509,6 @@ def write_report(
 
 __all__ = [
     "HOW_TO_READ", "fmt_deg", "fmt_fixed", "fmt_paper", "fmt_ratio", "fmt_spread", "format_calibration",
-    "format_figures", "format_fused", "format_fused_against_fixed", "format_run_info", "format_steady_statistics", "format_table3",
+    "format_differences", "format_figures", "format_fused", "format_fused_against_fixed", "format_run_info", "format_steady_statistics", "format_table3",
     "format_table4", "format_table5", "render_report", "write_report",
 ]
