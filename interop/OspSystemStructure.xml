@@ -16,7 +16,7 @@
     <Simulator name="plant" source="../build/fmu/AuvHeadingPlant.fmu" stepSize="0.01">
       <InitialValues>
         <InitialValue variable="seed"><Integer value="1"/></InitialValue>
-        <InitialValue variable="wave_gain"><Real value="4.25"/></InitialValue>
+        <InitialValue variable="wave_gain"><Real value="3.91"/></InitialValue>
         <!-- 8 deg -->
         <InitialValue variable="initial_heading"><Real value="0.13962634015954636"/></InitialValue>
         <InitialValue variable="sea_state"><Integer value="1"/></InitialValue>

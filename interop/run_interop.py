@@ -3,7 +3,7 @@
 
 The fused scenario (paper Fig. 9; ``auvsim.campaign.experiment(Case("fused",
 "fusion"), seed=1)``): heading hold at 8 deg from 8 deg, sea state SS1 for
-0-12 s, SS3 for 12-24 s, SS4 for 24-36 s, plant ``wave_gain`` 4.25, controller
+0-12 s, SS3 for 12-24 s, SS4 for 24-36 s, plant ``wave_gain`` 3.91, controller
 strategy 0 (fusion), communication step 0.01 s.  Runs:
 
 ``master``

@@ -20,7 +20,7 @@ writes into DIR (default results/montecarlo/):
 
 A grid file (JSON or TOML) maps ``controller.<parameter>`` or
 ``plant.<parameter>`` to a list of values, e.g.
-``{"controller.foadrc_kfp": [20, 21.7, 24], "plant.wave_gain": [3.7, 4.25]}``.
+``{"controller.foadrc_kfp": [20, 21.7, 24], "plant.wave_gain": [3.7, 3.91]}``.
 """
 
 from __future__ import annotations

@@ -25,6 +25,7 @@ steady window (DESIGN section 6 asks for at least 30 s).
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -207,7 +208,11 @@ def run_campaign(
     `calibration` replaces values of :data:`CALIBRATION`."""
     jobs = [(case, seed, calibration) for case in cases for seed in seeds]
     workers = workers or min(len(jobs), os.cpu_count() or 1)
-    with ProcessPoolExecutor(workers, initializer=_start_worker,
+    # Workers from a fork server, not forked from this process: a fork of a
+    # process that runs other threads (a libcosim execution, a Dask cluster,
+    # a test runner's helpers) can inherit a held lock and hang.
+    context = multiprocessing.get_context("forkserver")
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=_start_worker,
                              initargs=(str(plant_fmu), str(controller_fmu))) as pool:
         results = pool.map(_run_one, jobs, chunksize=max(1, len(jobs) // (8 * workers)))
         if progress:
