@@ -12,8 +12,8 @@ over the paper's. The cells cannot all sit on the paper (ADRC and FOADRC
 ratios differ by about 1.8x), so the gain centres the lowest and the highest
 ratio in the +-40 % band: their product is made 0.6 x 1.4. The errors are
 nearly, not exactly, proportional to the gain (sensor noise and current do
-not scale), so the script re-runs at the suggested gain and prints the
-ratios it gives.
+not scale), so when the centring gain is more than 1 % away the script
+re-runs at it and prints the ratios it gives.
 """
 
 from __future__ import annotations
@@ -33,6 +33,9 @@ from auvsim.paths import controller_fmu_path, plant_fmu_path  # noqa: E402
 #: The Table 3 band the cells must fall in (ours / paper).
 BAND: tuple[float, float] = (0.6, 1.4)
 CASES: tuple[Case, ...] = tuple(Case(sc, st) for sc in ("ss3", "ss4") for st in paper.STRATEGIES)
+#: A gain this close (relative) to the centring one is kept: the seed-mean
+#: ratios of 200 seeds scatter by a few per cent.
+KEEP_WITHIN: float = 0.01
 
 
 def ratios(gain: float, seeds: range, workers: int | None) -> dict[tuple[str, str], float]:
@@ -67,12 +70,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"SS3 and SS4 step cases, PID / ADRC / FOADRC, seeds {seeds.start}-{seeds.stop - 1}")
     measured = ratios(args.gain, seeds, args.workers)
     show(args.gain, measured)
-    suggested = round(centring_gain(args.gain, measured), 2)
-    check = ratios(suggested, seeds, args.workers)
-    show(suggested, check)
+    suggested = centring_gain(args.gain, measured)
+    if abs(suggested / args.gain - 1.0) < KEEP_WITHIN:
+        gain, check = args.gain, measured
+        print(f"centring gain {suggested:.3f}: within {KEEP_WITHIN:.0%} of {args.gain:g}, keep {args.gain:g}")
+    else:
+        gain = round(suggested, 2)
+        check = ratios(gain, seeds, args.workers)
+        show(gain, check)
     inside = all(BAND[0] <= r <= BAND[1] for r in check.values())
-    print(f"suggested wave_gain {suggested:.2f} (every cell {'inside' if inside else 'NOT inside'} "
-          f"{BAND[0]:g}-{BAND[1]:g})")
+    print(f"wave_gain {gain:g}: every cell {'inside' if inside else 'NOT inside'} {BAND[0]:g}-{BAND[1]:g}")
     return 0 if inside else 1
 
 

@@ -249,6 +249,16 @@ def test_reset_between_runs_reproduces_results(fmu_pair: tuple[Path, Path]) -> N
     _assert_identical(first, simulate_closed_loop(run_a, *fmu_pair))
 
 
+def test_back_to_back_runs_at_the_same_sea_state_after_reset(fmu_pair: tuple[Path, Path]) -> None:
+    """What every campaign worker does: fmi2Reset restores the sea_state start
+    values (0), so the master must set the unchanged code again."""
+    run = _reset_experiment(0.0, 8.0, sea_state=3, seed=7)
+    with ClosedLoop(*fmu_pair) as loop:
+        first, second = loop.run(run), loop.run(run)
+    _assert_identical(first, second)
+    assert np.all(second["plant.sea_state"] == 3) and np.all(second["controller.sea_state_used"] == 3)
+
+
 def test_a_refused_call_in_the_loop_names_the_call_and_the_step(fmu_pair: tuple[Path, Path]) -> None:
     """The loop calls the C functions directly; a refused call still raises,
     naming the phase, the function and the step, and the pair stays usable."""

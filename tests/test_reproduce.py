@@ -7,6 +7,8 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+import pytest
+
 from auvsim.campaign import fused_cases, step_cases, switching_variant_cases
 from auvsim.export import RUN_COLUMNS
 import reproduce_paper  # scripts/ is on sys.path (conftest.py)
@@ -44,3 +46,14 @@ def test_reproduce_writes_the_report_metrics_runs_and_figures(fmu_pair: tuple[Pa
         assert figure.read_bytes()[:8] == PNG_SIGNATURE and figure.stat().st_size > 10_000, figure
         assert f"]({figure.relative_to(tmp_path).as_posix()})" in report
     assert "Steady-state error" in capsys.readouterr().out
+
+
+def test_a_refused_parameter_in_a_campaign_worker_comes_back_named(fmu_pair: tuple[Path, Path]) -> None:
+    """A worker's error reaches the caller as a CoSimulationError naming the
+    parameters, not as a broken process pool."""
+    from auvsim.campaign import Case, run_campaign
+    from auvsim.cosim import CoSimulationError
+
+    with pytest.raises(CoSimulationError, match=r"setting the AuvHeadingPlant parameters .*'wave_gain': -1\.0"):
+        run_campaign([Case("ss3", "PID")], [1], *fmu_pair, workers=1, progress=False,
+                     calibration={"wave_gain": -1.0})

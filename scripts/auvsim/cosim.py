@@ -365,20 +365,36 @@ class ClosedLoop:
         """Parameters, setupExperiment, initialization exchange, exitInitializationMode."""
         p, c = self.plant, self.controller
         cmap = self.connection_map
-        p.set_values(cmap.fixed_parameters)
-        p.set_values(cmap.translate_parameters(experiment.plant_parameters_if_declared, declared=p.variables))
-        p.set_values(cmap.translate_parameters(experiment.plant_parameters))
-        c.set_values(experiment.controller_parameters)
-        for slave in (p, c):
-            slave.setup_experiment(experiment.start_time, experiment.stop_time)
-            slave.enter_initialization_mode()
+        settings = [
+            (p, cmap.fixed_parameters),
+            (p, cmap.translate_parameters(experiment.plant_parameters_if_declared, declared=p.variables)),
+            (p, cmap.translate_parameters(experiment.plant_parameters)),
+            (c, experiment.controller_parameters),
+        ]
+        for slave, values in settings:
+            try:
+                slave.set_values(values)
+            except FMICallException as exc:
+                # A plain message: FMICallException does not survive pickling
+                # out of a campaign's worker process.
+                raise CoSimulationError(f"setting the {slave.model_identifier} parameters {dict(values)} "
+                                        f"failed: {exc} (the FMU's log names the refused variable)") from exc
+        try:
+            for slave in (p, c):
+                slave.setup_experiment(experiment.start_time, experiment.stop_time)
+                slave.enter_initialization_mode()
+        except FMICallException as exc:
+            raise CoSimulationError(f"setting up the experiment failed: {exc}") from exc
         self._int_inputs_set = False  # after fmi2Reset they hold their start values again
         try:
             self._exchange(reference0, sea_state0, controller_sea_state0)
         except FMICallException as exc:
             raise CoSimulationError(f"initialization exchange: {self._phase} failed: {exc}") from exc
-        p.exit_initialization_mode()
-        c.exit_initialization_mode()
+        try:
+            p.exit_initialization_mode()
+            c.exit_initialization_mode()
+        except FMICallException as exc:
+            raise CoSimulationError(f"fmi2ExitInitializationMode failed: {exc}") from exc
 
     def _exchange(self, reference: float, sea_state: int, controller_sea_state: int) -> None:
         """One Gauss-Seidel exchange at a communication point (steps 1-4 of the loop)."""

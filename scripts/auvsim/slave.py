@@ -77,7 +77,9 @@ class FmuSlave:
             fmu: path of a ``.fmu`` file or of an extracted FMU directory.
             instance_name: the ``instanceName`` (default: the modelIdentifier).
             logging_on: the ``loggingOn`` argument of ``fmi2Instantiate``.
-            fmi_call_logger: FMPy call logger (prints every FMI call), for debugging.
+            fmi_call_logger: FMPy call logger, for debugging: it sees the calls made
+                through FMPy's methods, not those of :class:`ValueBlock` or
+                :meth:`raw_function` (the co-simulation loop's).
         """
         path = Path(fmu)
         if not path.exists():
@@ -279,8 +281,8 @@ class ValueBlock:
 
     ``array`` is a numpy view of the ctypes value buffer: write inputs into it
     and call :meth:`put`, or call :meth:`get` and read outputs from it.  Each
-    call is one raw ``fmi2Get*``/``fmi2Set*`` through FMPy (status checked:
-    FMPy raises ``FMICallException`` above ``fmi2Warning``).
+    call is one ``fmi2Get*``/``fmi2Set*`` C call (:meth:`FmuSlave.raw_function`),
+    status checked as FMPy does: ``FMICallException`` above ``fmi2Warning``.
     """
 
     def __init__(self, slave: FmuSlave, names: Sequence[str], type_name: str) -> None:
