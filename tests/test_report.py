@@ -191,7 +191,7 @@ def test_differences_from_the_paper() -> None:
     assert _row(md, 'ADRC / FOADRC at SS4 (paper: "three times")')[1:] == ["1.44", "2.89"]
     assert _row(md, 'ADRC / PID at SS3 (paper: "less than half")')[1:] == ["0.10", "0.41"]
     assert "PID 0.00100 deg, ADRC 0.00100 deg, FOADRC 0.00100 deg" in md
-    assert "At SS1 ours are 2.00 / 0.50 / 1.00 x the paper's (PID / ADRC / FOADRC)" in md
+    assert "At SS1 ours are 2.00 / 0.50 / 1.00 x the paper's (PID / ADRC / FOADRC; 0.560 / 0.0550 / 0.0980 deg)" in md
 
 
 def test_run_info_calibration_and_figures(tmp_path: Path) -> None:

@@ -398,8 +398,9 @@ def format_differences(tables: PaperTables) -> str:
     ss1 = {st: tables.table3[(st, "ss1")] for st in paper.STRATEGIES if (st, "ss1") in tables.table3}
     if ss1:
         lines.append("- At SS1 ours are " + " / ".join(fmt_fixed(c.peak.mean / c.paper) for c in ss1.values())
-                     + f" x the paper's ({' / '.join(ss1)}): the wave gain is calibrated on SS3 and SS4, and "
-                     "at SS1 the errors are a few hundredths of a degree.")
+                     + f" x the paper's ({' / '.join(ss1)}; "
+                     + " / ".join(fmt_deg(c.peak.mean) for c in ss1.values())
+                     + " deg): the wave gain is calibrated on SS3 and SS4.")
     lines += [
         "- The SS3 and SS4 columns share one wave realisation per seed: the paper-mode wave model draws "
         "its noise from a per-seed stream and the sea-state code sets the gain (so that a code change "
