@@ -459,8 +459,8 @@ HOW_TO_READ = f"""## How to read
 - Heading error e = ssa(psi_ref - psi) in degrees with the **true** heading (not the sensor's).
 - **Steady-state error** (Table 3) is the **peak |e|** over the steady window {STEADY_START:g}-{STEP_DURATION:g} s
   of each step run (DESIGN section 6: the paper's numbers behave like a peak, not a mean); mean |e|,
-  |mean e| (the bias) and RMS e over the same window are in the second table. Peaks vary about 20 %
-  from seed to seed, hence mean ± std over seeds.
+  |mean e| (the bias) and RMS e over the same window are in the second table. Peaks vary by 20-30 %
+  from seed to seed (the std columns), hence mean ± std over seeds.
 - **Response time** (Table 4): from the step until the heading first reaches 95 % of the 8 deg step,
   on the disturbance-free run.
 - **Overshoot** (Table 5) is judged on the **seed-mean, low-frequency heading**: the headings are averaged
@@ -468,7 +468,7 @@ HOW_TO_READ = f"""## How to read
   (2 pi / w0); a single run's wave-induced swings are not overshoot.
 - **Ratio** = ours / paper: 1 is a match, a dash means the paper's value is 0 or missing.
 - **Fig. 9**: each segment's steady error is the peak |e| from {SEGMENT_SETTLE:g} s after the sea state changes
-  to the end of the segment; the fusion should switch PID -> ADRC at 12 s and ADRC -> FOADRC at 24 s,
+  to the end of the segment (the sample at the end belongs to the next segment); the fusion should switch PID -> ADRC at 12 s and ADRC -> FOADRC at 24 s,
   once each (no chattering), and beat PID and ADRC over the run."""
 
 
