@@ -968,7 +968,8 @@ pub fn instantiate_arguments<M: Model>(library: &Path) {
         &callbacks,
     )
     .expect("fmi2Instantiate");
-    buffer[..6].copy_from_slice(b"XXXXXX");
+    // Overwrite the caller's buffer: the FMU must have copied the name.
+    buffer[..6].copy_from_slice(b"zzzzzz");
     // SAFETY: live component.
     let status = st(unsafe { (lib.api.do_step)(instance.component, 0.0, 0.01, 1) });
     assert_eq!(status, Status::Error);

@@ -1411,7 +1411,7 @@ impl<'l, M: Model> Fuzzer<'l, M> {
         }
     }
 
-    /// What `fmi2SetXXX` does with value `x` (bits) for `row` in the current
+    /// What `fmi2Set*` does with value `x` (bits) for `row` in the current
     /// state: the stored bits and whether they were clamped, or the needle of
     /// the refusal.
     fn check_value(&self, row: usize, x: u64) -> Result<(u64, bool), &'static str> {

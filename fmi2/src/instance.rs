@@ -768,7 +768,7 @@ impl<M: Model> Instance<M> {
                 Access::Integer { .. } => Pending::Integer(r.i32(v.name)?),
                 Access::Boolean { .. } => Pending::Boolean(r.bool(v.name)?),
             };
-            // The same checks as fmi2SetXXX before initialization, without clamping.
+            // The same checks as the fmi2Set* functions before initialization, without clamping.
             match check_value(v, MachineState::Instantiated, value) {
                 Ok((value, None)) => apply(v, &mut model, value),
                 Ok((_, Some(_))) | Err(_) => {
