@@ -1,10 +1,13 @@
 """Benchmark of the Python co-simulation master on the fused 36 s scenario.
 
-``python scripts/bench_master.py [--runs N] [--strategy fusion] [--json PATH]``
+``python scripts/bench_master.py [--runs N] [--strategy fusion] [--loop compiled|python] [--json PATH]``
 
 Times ``ClosedLoop.run(experiment(Case("fused", strategy), seed))`` (3600
 communication steps of 0.01 s, both FMUs loaded once, ``fmi2Reset`` between
-runs, as the Monte Carlo workers do) and splits the wall time of a run into
+runs, as the Monte Carlo workers do) with the chosen stepping loop:
+``compiled`` (default; the loop of ``libcosim_loop.so``, ``cosim-loop/``) or
+``python`` (``ClosedLoop._loop``).  For the Python loop it also splits the
+wall time of a run into
 
 * the FMI calls: in the loop the C functions the master calls directly
   (``fmi2DoStep`` and the value blocks' ``fmi2Get*``/``fmi2Set*``: ctypes
@@ -16,8 +19,10 @@ runs, as the Monte Carlo workers do) and splits the wall time of a run into
 Two passes of ``N`` runs each: uninstrumented (the wall time), and with every
 FMI call wrapped in a ``perf_counter`` accumulator (the timers' own cost per
 call is measured and subtracted). The instrumentation lives in this script
-only. The native cost of one ``fmi2DoStep`` is what ``cargo bench`` reports
-(docs/performance.md).
+only and wraps the Python-side callables, so this breakdown applies to the
+Python loop only: the compiled loop calls the FMUs from native code, out of
+the timers' sight, and gets the wall time alone. The native cost of one
+``fmi2DoStep`` is what ``cargo bench`` reports (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -184,6 +189,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--plant-fmu", type=Path, default=None, help="default build/fmu/AuvHeadingPlant.fmu")
     parser.add_argument("--controller-fmu", type=Path, default=None,
                         help="default build/fmu/AuvHeadingController.fmu")
+    parser.add_argument("--loop", default="compiled", choices=("compiled", "python"),
+                        help="stepping loop of the master (default compiled; the per-call breakdown "
+                             "applies to the python loop only)")
     parser.add_argument("--json", type=Path, default=None, help="also write the figures as JSON")
     args = parser.parse_args(argv)
 
@@ -199,50 +207,61 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     warmup = range(1000, 1000 + args.warmup)
     # Pass 1: wall time, uninstrumented.
-    with ClosedLoop(plant, controller) as loop:
+    with ClosedLoop(plant, controller, loop=args.loop) as loop:
         time_runs(loop, args.strategy, warmup)
         walls, _, _ = time_runs(loop, args.strategy, seeds)
+        ran, unavailable = loop.last_loop, loop.compiled_unavailable
     wall = summarise(walls)
-
-    # Pass 2: every FMI call timed.
-    timer = CallTimer()
-    with ClosedLoop(plant, controller) as loop:
-        blocks = instrument(loop, timer)
-        time_runs(loop, args.strategy, warmup, timer)
-        timed_walls, per_run, per_run_calls = time_runs(loop, args.strategy, seeds, timer)
-    calls = {k: float(v) for k, v in median_by_key(per_run_calls).items()}
-    inflation = timer_inflation()
-    # The timers' own clock reads inside the sums, removed.
-    seconds = {k: max(0.0, v - calls.get(k, 0.0) * inflation) for k, v in median_by_key(per_run).items()}
-    fmi = sum(seconds.values())
-    direct = sum(v for k, v in seconds.items() if not k.endswith("(FMPy)"))
     mean = wall["median_s"]
-    master = mean - fmi
 
-    print(f"Python master, fused 36 s scenario ({steps} steps of {exp.step_size} s), strategy {args.strategy}, "
-          f"{args.runs} runs per pass, FMUs: {plant.name}, {controller.name}")
+    loop_name = {"compiled": "compiled loop (libcosim_loop.so)", "python": "Python loop"}[ran]
+    print(f"Python master, {loop_name}, fused 36 s scenario ({steps} steps of {exp.step_size} s), "
+          f"strategy {args.strategy}, {args.runs} runs per pass, FMUs: {plant.name}, {controller.name}")
+    if ran != args.loop:
+        print(f"note: the {args.loop} loop was asked for but the {ran} loop ran: {unavailable}")
     print(f"wall time per run: median {mean * 1e3:.1f} ms, mean {wall['mean_s'] * 1e3:.1f} ms, "
           f"min {wall['min_s'] * 1e3:.1f} ms, max {wall['max_s'] * 1e3:.1f} ms "
           f"({mean / steps * 1e6:.2f} us per step, {1 / mean:.2f} runs/s)")
-    print(f"instrumented wall time per run: median {statistics.median(timed_walls) * 1e3:.1f} ms "
-          f"({blocks} value blocks re-pointed; the timers' own {inflation * 1e9:.0f} ns per call are "
-          "subtracted from the sums)")
-    print()
-    print("FMI calls per run (median over runs; (FMPy): through FMPy's methods, else the C function directly)")
-    print(f"{'role.call':<30} {'calls':>8} {'ms':>8} {'us/call':>8}")
-    for key in sorted(seconds, key=lambda k: -seconds[k]):
-        print(f"{key:<30} {calls[key]:>8.0f} {seconds[key] * 1e3:>8.2f} {seconds[key] / calls[key] * 1e6:>8.2f}")
-    print(f"{'all FMI calls':<30} {sum(calls.values()):>8.0f} {fmi * 1e3:>8.2f}")
-    print()
-    print(f"split of the median {mean * 1e3:.1f} ms run: FMI calls {fmi * 1e3:.1f} ms ({fmi / mean:.0%}; "
-          f"of which the loop's direct C calls {direct * 1e3:.1f} ms), master overhead {master * 1e3:.1f} ms "
-          f"({master / mean:.0%})")
+    figures: dict[str, Any] = {"strategy": args.strategy, "loop": ran, "steps": steps, "runs": args.runs,
+                               "wall": wall, "ms_per_run": mean * 1e3}
+
+    if ran != "python":
+        print()
+        print("per-call breakdown: not measured for the compiled loop (it calls the FMUs from native code, "
+              "where this script's timers cannot see the calls); run with --loop python for it")
+    else:
+        # Pass 2: every FMI call timed.
+        timer = CallTimer()
+        with ClosedLoop(plant, controller, loop="python") as loop:
+            blocks = instrument(loop, timer)
+            time_runs(loop, args.strategy, warmup, timer)
+            timed_walls, per_run, per_run_calls = time_runs(loop, args.strategy, seeds, timer)
+        calls = {k: float(v) for k, v in median_by_key(per_run_calls).items()}
+        inflation = timer_inflation()
+        # The timers' own clock reads inside the sums, removed.
+        seconds = {k: max(0.0, v - calls.get(k, 0.0) * inflation) for k, v in median_by_key(per_run).items()}
+        fmi = sum(seconds.values())
+        direct = sum(v for k, v in seconds.items() if not k.endswith("(FMPy)"))
+        master = mean - fmi
+
+        print(f"instrumented wall time per run: median {statistics.median(timed_walls) * 1e3:.1f} ms "
+              f"({blocks} value blocks re-pointed; the timers' own {inflation * 1e9:.0f} ns per call are "
+              "subtracted from the sums)")
+        print()
+        print("FMI calls per run (median over runs; (FMPy): through FMPy's methods, else the C function directly)")
+        print(f"{'role.call':<30} {'calls':>8} {'ms':>8} {'us/call':>8}")
+        for key in sorted(seconds, key=lambda k: -seconds[k]):
+            print(f"{key:<30} {calls[key]:>8.0f} {seconds[key] * 1e3:>8.2f} {seconds[key] / calls[key] * 1e6:>8.2f}")
+        print(f"{'all FMI calls':<30} {sum(calls.values()):>8.0f} {fmi * 1e3:>8.2f}")
+        print()
+        print(f"split of the median {mean * 1e3:.1f} ms run: FMI calls {fmi * 1e3:.1f} ms ({fmi / mean:.0%}; "
+              f"of which the loop's direct C calls {direct * 1e3:.1f} ms), master overhead {master * 1e3:.1f} ms "
+              f"({master / mean:.0%})")
+        figures.update({"fmi_s": seconds, "calls": calls, "master_overhead_s": master,
+                        "timer_inflation_per_call_s": inflation})
 
     if args.json:
-        args.json.write_text(json.dumps({
-            "strategy": args.strategy, "steps": steps, "runs": args.runs, "wall": wall,
-            "fmi_s": seconds, "calls": calls, "master_overhead_s": master, "timer_inflation_per_call_s": inflation,
-        }, indent=2))
+        args.json.write_text(json.dumps(figures, indent=2))
     return 0
 
 

@@ -24,13 +24,15 @@ steady window (DESIGN section 6 asks for at least 30 s).
 
 from __future__ import annotations
 
+import functools
 import math
 import multiprocessing
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -38,6 +40,9 @@ from . import paper
 from .cosim import ClosedLoop, CoSimResult, Experiment
 from .profiles import StepReference
 from .scenarios import NO_DISTURBANCE_PLANT_PARAMETERS
+
+Case_ = TypeVar("Case_")
+Record_ = TypeVar("Record_")
 
 #: Values of the controller's ``strategy`` parameter.
 STRATEGY_CODES: dict[str, int] = {"fusion": 0, "PID": 1, "ADRC": 2, "FOADRC": 3}
@@ -62,24 +67,27 @@ CALIBRATION: dict[str, tuple[float, str]] = {
 #: paper does not give, and why (DESIGN section 5 records the measurements).
 #: They are not overridden by the scenarios; the report lists them.
 TUNED_DEFAULTS: dict[str, tuple[float, str]] = {
-    "pid_kp / pid_ki / pid_kd": (0.6, "Kp 0.6, Ki 0, Kd 1.8 s on a filtered rate (paper gives no gains): 10.9 s response, "
-                                 "0.2 % overshoot; the plant is type 1, so no integral is needed for the step"),
+    "pid_kp / pid_ki / pid_kd": (0.6, "Kp 0.6, Ki 0.2 (inside a 3 deg gate, not while the heading closes on the reference), "
+                                 "Kd 1.8 s on a filtered rate (paper gives no gains): 10.9 s response, 0.2 % overshoot; "
+                                 "the integral removes a current's standing offset without charging on the approach"),
     "eso_b0": (0.276, "the plant's N_delta / (I_z - N_rdot) in deg/deg; the paper's 0.01 makes the loop fail"),
     "eso_bandwidth": (4.0, "linear ESO w0 = 4 rad/s; the paper's nonlinear ESO (beta 100/300/500, eps 0.0025 deg) "
                       "turns 0.05 deg sensor noise into 4.3 deg rudder noise"),
     "adrc_td_acceleration": (0.27, "deg/s^2: the 95 % response time of the TD alone is 4.76 / sqrt(r), so 0.27 aims at "
                              "the paper's 10 s (the closed loop reaches 95 % in 9.4 s; the paper's r = 5 would give 2 s)"),
-    "adrc_k1 / adrc_k2 / adrc_epsilon": (3.0, "k1 = 0.02/b0, k2 = 1.2/b0, eps = 3 deg: eps = 0.0025 deg leaves no "
-                                         "small-signal damping (6-30 % overshoot)"),
+    "adrc_k1 / adrc_k2 / adrc_epsilon": (3.0, "k1 = 1.316/b0, k2 = 1.155/b0 (both small-signal poles at -1 rad/s), "
+                                         "eps = 3 deg: eps = 0.0025 deg leaves no small-signal damping (6-30 % "
+                                         "overshoot); the earlier k1 = 0.02/b0 left a 136 s slow mode"),
     "feed_forward": (1.0, "u = u0 + (v2_dot - z3)/b0: without the TD acceleration the loop zero gives 5-17 % overshoot"),
     "foadrc_td_acceleration / kfp / kfi / kfd": (0.6, "r = 0.6 deg/s^2 (6 s response), Kfp 6/b0, Kfi 0.5/b0 "
                                                  "(lambda 0.5), Kfd 2.5/b0 (mu 0.3), L = 1000"),
-    "schedule_bias": (10.0, "deg^2 added to the strategies the sea-state code does not prefer, so the paper's "
-                      "schedule decides and the costs only override it when a candidate is far better"),
+    "schedule_bias": (100.0, "deg^2 added to the strategies the sea-state code does not prefer, so the paper's "
+                      "schedule decides and the costs only override it for a law that fails outright (at 10 deg^2 "
+                      "the fusion chattered between ADRC and FOADRC at sea state 5)"),
 }
 
 #: Supervisor settings the fused scenario is also run with (controller
-#: parameters over the FMU defaults). The defaults (schedule_bias 10 deg^2,
+#: parameters over the FMU defaults). The defaults (schedule_bias 100 deg^2,
 #: switch_hysteresis 0.1 deg^2) let the sea-state schedule decide; these let
 #: the Eq. 26 costs alone decide, with the paper's hysteresis and with less.
 SWITCHING_VARIANTS: dict[str, dict[str, float]] = {
@@ -188,10 +196,40 @@ def _start_worker(plant_fmu: str, controller_fmu: str) -> None:
     _worker_loop = ClosedLoop(plant_fmu, controller_fmu)
 
 
-def _run_one(job: tuple[Case, int, Mapping[str, float] | None]) -> RunRecord:
-    case, seed, calibration = job
+def _run_job(job: tuple[Callable[[Any, int], Experiment], Callable[[Any, int, CoSimResult], Any], Any, int]) -> Any:
+    build, keep, case, seed = job
     assert _worker_loop is not None, "worker not started"
-    return record(case, seed, _worker_loop.run(experiment(case, seed, calibration)))
+    return keep(case, seed, _worker_loop.run(build(case, seed)))
+
+
+def run_jobs(
+    cases: Sequence[Case_],
+    seeds: Iterable[int],
+    build: Callable[[Case_, int], Experiment],
+    keep: Callable[[Case_, int, CoSimResult], Record_],
+    plant_fmu: str | Path,
+    controller_fmu: str | Path,
+    workers: int | None = None,
+    progress: bool = True,
+) -> list[Record_]:
+    """Run ``build(case, seed)`` for every case and seed on worker processes
+    and return ``keep(case, seed, result)`` of each, in job order. Each worker
+    reuses one loaded pair of FMUs (``fmi2Reset`` between runs). `build` and
+    `keep` must be picklable (module-level functions or partials of them)."""
+    jobs = [(build, keep, case, seed) for case in cases for seed in seeds]
+    workers = workers or min(len(jobs), os.cpu_count() or 1)
+    # Workers from a fork server, not forked from this process: a fork of a
+    # process that runs other threads (a libcosim execution, a Dask cluster,
+    # a test runner's helpers) can inherit a held lock and hang.
+    context = multiprocessing.get_context("forkserver")
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=_start_worker,
+                             initargs=(str(plant_fmu), str(controller_fmu))) as pool:
+        results = pool.map(_run_job, jobs, chunksize=max(1, len(jobs) // (8 * workers)))
+        if progress:
+            from tqdm import tqdm
+
+            results = tqdm(results, total=len(jobs), desc="co-simulations", unit="run")
+        return list(results)
 
 
 def run_campaign(
@@ -203,23 +241,11 @@ def run_campaign(
     progress: bool = True,
     calibration: Mapping[str, float] | None = None,
 ) -> list[RunRecord]:
-    """Run every case for every seed; each worker reuses one loaded pair of
-    FMUs (``fmi2Reset`` between runs). Results come back in job order.
-    `calibration` replaces values of :data:`CALIBRATION`."""
-    jobs = [(case, seed, calibration) for case in cases for seed in seeds]
-    workers = workers or min(len(jobs), os.cpu_count() or 1)
-    # Workers from a fork server, not forked from this process: a fork of a
-    # process that runs other threads (a libcosim execution, a Dask cluster,
-    # a test runner's helpers) can inherit a held lock and hang.
-    context = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(workers, mp_context=context, initializer=_start_worker,
-                             initargs=(str(plant_fmu), str(controller_fmu))) as pool:
-        results = pool.map(_run_one, jobs, chunksize=max(1, len(jobs) // (8 * workers)))
-        if progress:
-            from tqdm import tqdm
-
-            results = tqdm(results, total=len(jobs), desc="co-simulations", unit="run")
-        return list(results)
+    """Run every paper case for every seed (:func:`run_jobs` with
+    :func:`experiment` and :func:`record`). `calibration` replaces values of
+    :data:`CALIBRATION`."""
+    build = functools.partial(experiment, calibration=calibration)
+    return run_jobs(cases, seeds, build, record, plant_fmu, controller_fmu, workers, progress)
 
 
 def by_case(records: Iterable[RunRecord]) -> dict[Case, list[RunRecord]]:
@@ -234,5 +260,5 @@ def by_case(records: Iterable[RunRecord]) -> dict[Case, list[RunRecord]]:
 
 __all__ = [
     "CALIBRATION", "SWITCHING_VARIANTS", "TUNED_DEFAULTS", "Case", "RunRecord", "STEADY_START", "STEP_DURATION",
-    "by_case", "experiment", "fused_cases", "record", "run_campaign", "step_cases", "switching_variant_cases",
+    "by_case", "experiment", "fused_cases", "record", "run_campaign", "run_jobs", "step_cases", "switching_variant_cases",
 ]

@@ -62,6 +62,39 @@ class StepReference:
         return self(math.inf)
 
 
+@dataclass(frozen=True)
+class PiecewiseReference:
+    """A piecewise-constant heading reference: ``headings[i]`` from ``times[i]``
+    until ``times[i + 1]`` (``headings[0]`` also before ``times[0]``), wrapped
+    to [0, 2 pi) like :class:`StepReference`. Picklable, for campaign workers.
+
+    Attributes:
+        times: change times (s), increasing.
+        headings: the reference from each time on (rad).
+    """
+
+    times: tuple[float, ...]
+    headings: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.times) != len(self.headings) or not self.times:
+            raise ValueError("times and headings must be non-empty and of one length")
+        if any(b <= a for a, b in zip(self.times, self.times[1:])):
+            raise ValueError(f"reference change times must increase: {self.times}")
+
+    def __call__(self, t: float) -> float:
+        value = self.headings[0]
+        for start, heading in zip(self.times, self.headings):
+            if t >= start - TIME_TOLERANCE:
+                value = heading
+        return wrap_angle(value)
+
+    @property
+    def last_change(self) -> float:
+        """Time of the last reference change (s)."""
+        return self.times[-1]
+
+
 def constant_reference(value: float) -> ReferenceProfile:
     """A constant heading reference (rad)."""
 
