@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{eefa8f3f-a5b8-13eb-b787-5bb2b137fd81}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{d18736ee-a79d-4d67-a892-53b1168230ec}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AuvHeadingController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -108,7 +108,7 @@
       <Real unit="1" start="0.6"/>
     </ScalarVariable>
     <ScalarVariable name="pid_ki" valueReference="103" description="PID integral gain K_i (Eq. 16); 0 by default: the plant is type 1" causality="parameter" variability="tunable">
-      <Real unit="1/s" start="0"/>
+      <Real unit="1/s" start="0.2"/>
     </ScalarVariable>
     <ScalarVariable name="pid_kd" valueReference="104" description="PID derivative gain K_d (Eq. 16), applied to the filtered measured heading rate" causality="parameter" variability="tunable">
       <Real unit="s" start="1.8"/>
@@ -150,10 +150,10 @@
       <Real unit="rad/s2" displayUnit="deg/s2" min="1e-9" start="0.00471238898038469"/>
     </ScalarVariable>
     <ScalarVariable name="adrc_k1" valueReference="121" description="NLSEF gain k1 on fal(e1, alpha1, eps), deg of rudder (default 0.02 / b0)" causality="parameter" variability="fixed">
-      <Real unit="1" start="0.07236641221374046"/>
+      <Real unit="1" start="4.761977726255583"/>
     </ScalarVariable>
     <ScalarVariable name="adrc_k2" valueReference="122" description="NLSEF gain k2 on fal(e2, alpha2, eps), deg of rudder (default 1.2 / b0)" causality="parameter" variability="fixed">
-      <Real unit="1" start="4.341984732824427"/>
+      <Real unit="1" start="4.178076757189047"/>
     </ScalarVariable>
     <ScalarVariable name="adrc_alpha1" valueReference="123" description="NLSEF exponent alpha1 (0 &lt; alpha1 &lt; 1; paper 0.75)" causality="parameter" variability="fixed">
       <Real unit="1" min="1e-6" max="1" start="0.75"/>
@@ -234,7 +234,7 @@
       <Real unit="s" min="0" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_bias" valueReference="158" description="Cost added to every strategy that the sea-state schedule does not prefer" causality="parameter" variability="tunable">
-      <Real unit="deg2" min="0" start="10"/>
+      <Real unit="deg2" min="0" start="100"/>
     </ScalarVariable>
     <ScalarVariable name="transfer_time" valueReference="159" description="Time constant of the bumpless-transfer offset after a switch" causality="parameter" variability="fixed">
       <Real unit="s" min="1e-6" start="1"/>
@@ -255,19 +255,19 @@
       <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_5" valueReference="165" description="Strategy the fusion prefers at sea-state code 5 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="3"/>
+      <Integer min="1" max="3" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_6" valueReference="166" description="Strategy the fusion prefers at sea-state code 6 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="3"/>
+      <Integer min="1" max="3" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_7" valueReference="167" description="Strategy the fusion prefers at sea-state code 7 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="3"/>
+      <Integer min="1" max="3" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_8" valueReference="168" description="Strategy the fusion prefers at sea-state code 8 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="3"/>
+      <Integer min="1" max="3" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_9" valueReference="169" description="Strategy the fusion prefers at sea-state code 9 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="3"/>
+      <Integer min="1" max="3" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="estimator_disturbance_per_hs" valueReference="180" description="RMS wave yaw acceleration per metre of Hs (default wave_gain / (I_z - N_rdot) of the default plant)" causality="parameter" variability="fixed">
       <Real unit="rad/(s2.m)" min="1e-12" start="0.010259192284508742"/>
@@ -283,6 +283,15 @@
     </ScalarVariable>
     <ScalarVariable name="estimator_hold_time" valueReference="183" description="How long the estimate must stay past a boundary before the code changes" causality="parameter" variability="fixed">
       <Real unit="s" min="0" start="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="manoeuvre_filter_time" valueReference="190" description="Time constant of each of the two low-pass stages that remove the wave band from the heading error and yaw rate" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.001" start="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="manoeuvre_error_band" valueReference="191" description="Largest low-frequency heading error at which the vehicle counts as holding its heading" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="0" start="0.05235987755982989"/>
+    </ScalarVariable>
+    <ScalarVariable name="manoeuvre_rate_band" valueReference="192" description="Largest low-frequency yaw rate at which the vehicle counts as holding its heading" causality="parameter" variability="fixed">
+      <Real unit="rad/s" displayUnit="deg/s" min="0" start="0.008726646259971648"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -20,18 +20,34 @@ pub struct AdrcParams {
     pub feed_forward: bool,
 }
 
+/// Closed-loop bandwidth w_c of the default NLSEF, rad/s: a quarter of the
+/// ESO's 4 rad/s, so the observer stays the faster loop.
+pub const NLSEF_BANDWIDTH: f64 = 1.0;
+
 impl AdrcParams {
-    /// DESIGN §5 measured defaults for b0 = `b0`: r = 0.27 deg/s^2,
-    /// k1 = 0.02/b0, k2 = 1.2/b0, alpha 0.75 / 1.5, eps = 3 deg.
+    /// Measured defaults for b0 = `b0`: TD r = 0.27 deg/s^2 (the paper's
+    /// 10 s response to 8 deg), the paper's exponents alpha 0.75 / 1.5 with
+    /// eps = 3 deg, and bandwidth-parameterised gains (Gao 2003): in the
+    /// linear zone of fal (Eq. 19) the tracking error obeys
+    /// e'' + b0 k2' e' + b0 k1' e = 0 with k1' = k1 / eps^(1 - alpha1) and
+    /// k2' = k2 eps^(alpha2 - 1); both poles at -w_c give
+    /// k1 = w_c^2 eps^(1 - alpha1) / b0 and k2 = 2 w_c eps^(1 - alpha2) / b0.
+    ///
+    /// The earlier k1 = 0.02/b0, k2 = 1.2/b0 put one pole at -0.0073 rad/s:
+    /// a residual error decayed with a 136 s time constant, and a law that
+    /// took over a loop its TD had already finished left the offset for
+    /// minutes (see the controller documentation, "Fusion outside Fig. 9").
     pub fn defaults(b0: f64) -> AdrcParams {
+        let (alpha1, alpha2, epsilon) = (0.75, 1.5, 3.0_f64);
+        let wc = NLSEF_BANDWIDTH;
         AdrcParams {
             td_acceleration: 0.27,
             nlsef: Nlsef {
-                k1: 0.02 / b0,
-                k2: 1.2 / b0,
-                alpha1: 0.75,
-                alpha2: 1.5,
-                epsilon: 3.0,
+                k1: wc * wc * epsilon.powf(1.0 - alpha1) / b0,
+                k2: 2.0 * wc * epsilon.powf(1.0 - alpha2) / b0,
+                alpha1,
+                alpha2,
+                epsilon,
             },
             feed_forward: true,
         }

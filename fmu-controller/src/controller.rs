@@ -14,6 +14,7 @@ use crate::angles::HeadingUnwrapper;
 use crate::cost::CostWeights;
 use crate::eso::{Eso, EsoGains};
 use crate::foadrc::{Foadrc, FoadrcParams};
+use crate::manoeuvre::{ManoeuvreDetector, ManoeuvreParams};
 use crate::pid::{Pid, PidGains};
 use crate::rate_filter::RateFilter;
 use crate::sea_state_estimator::{EstimatorParams, SeaStateEstimator};
@@ -92,6 +93,10 @@ pub struct SiParams {
     pub actuator_rate_limit: f64,
     /// Estimator calibration, rad/s^2 per m.
     pub disturbance_per_hs: f64,
+    /// Largest low-frequency heading error of a hold, rad.
+    pub manoeuvre_error_band: f64,
+    /// Largest low-frequency yaw rate of a hold, rad/s.
+    pub manoeuvre_rate_band: f64,
 }
 
 /// Controller parameters.
@@ -107,6 +112,8 @@ pub struct ControllerParams {
     /// Window length l of Eq. 26, samples.
     pub cost_window: usize,
     pub switching: SwitchingParams,
+    /// When the vehicle counts as holding its heading (the fusion switches only then).
+    pub manoeuvre: ManoeuvreParams,
     pub estimator: EstimatorParams,
 }
 
@@ -121,6 +128,7 @@ impl Default for ControllerParams {
         let foadrc = FoadrcParams::defaults(b0);
         let actuator = ActuatorModel::default();
         let estimator = EstimatorParams::default();
+        let manoeuvre = ManoeuvreParams::default();
         let mut params = ControllerParams {
             strategy: strategy::FUSION,
             si: SiParams {
@@ -130,6 +138,8 @@ impl Default for ControllerParams {
                 eso_epsilon: eso.epsilon.to_radians(),
                 actuator_rate_limit: actuator.rate_limit.to_radians(),
                 disturbance_per_hs: estimator.disturbance_per_hs.to_radians(),
+                manoeuvre_error_band: manoeuvre.error_band.to_radians(),
+                manoeuvre_rate_band: manoeuvre.rate_band.to_radians(),
             },
             eso,
             laws: LawParams {
@@ -151,6 +161,7 @@ impl Default for ControllerParams {
             },
             cost_window: 1000,
             switching: SwitchingParams::default(),
+            manoeuvre,
             estimator,
         };
         params.derive();
@@ -170,6 +181,8 @@ impl ControllerParams {
         self.laws.actuator.rate_limit = si.actuator_rate_limit.to_degrees();
         self.laws.actuator.limit = self.laws.pid.rudder_limit.to_degrees();
         self.estimator.disturbance_per_hs = si.disturbance_per_hs.to_degrees();
+        self.manoeuvre.error_band = si.manoeuvre_error_band.to_degrees();
+        self.manoeuvre.rate_band = si.manoeuvre_rate_band.to_degrees();
     }
 }
 
@@ -239,6 +252,8 @@ pub struct Controller {
     /// Shadow loops of PID, ADRC, FOADRC (fusion only; empty otherwise).
     pub shadows: Vec<ShadowLoop>,
     pub supervisor: Supervisor,
+    /// Manoeuvring or holding.
+    pub manoeuvre: ManoeuvreDetector,
     pub estimator: SeaStateEstimator,
     /// Input-referred disturbance estimate d, deg/s^2.
     pub disturbance: f64,
@@ -253,6 +268,7 @@ impl Default for Controller {
             real: RealLoop::new(&params.laws, 0.0),
             shadows: Vec::new(),
             supervisor: Supervisor::new(PID),
+            manoeuvre: ManoeuvreDetector::default(),
             estimator: SeaStateEstimator::new(&params.estimator, params.laws.h),
             params,
             inputs: ControllerInputs::default(),
@@ -316,10 +332,13 @@ impl Controller {
             p.strategy
         };
         self.supervisor = Supervisor::new(active);
+        let target = self.heading.target(self.inputs.heading_reference);
+        let error_deg = (target - self.heading.value()).to_degrees();
+        self.manoeuvre = ManoeuvreDetector::new(&p.manoeuvre, error_deg, p.laws.h);
         self.shadows = if self.is_fusion() {
             [PID, ADRC, FOADRC]
                 .iter()
-                .map(|&s| ShadowLoop::new(s, &p.laws, p.cost, p.cost_window, psi_deg))
+                .map(|&s| ShadowLoop::new(s, &p.laws, p.cost, p.cost_window))
                 .collect()
         } else {
             Vec::new()
@@ -328,8 +347,7 @@ impl Controller {
         self.samples = 0;
         self.outputs = ControllerOutputs {
             active_strategy: active,
-            heading_error: self.heading.target(self.inputs.heading_reference)
-                - self.heading.value(),
+            heading_error: target - self.heading.value(),
             sea_state_used: code,
             ..ControllerOutputs::default()
         };
@@ -363,9 +381,16 @@ impl Controller {
         let disturbance = real
             .disturbance
             .update(&laws.model, &real.eso, applied, laws.b0, h);
-        let estimated =
-            self.estimator
-                .update(&p.estimator, disturbance, self.inputs.wave_height, h);
+        let holding = self
+            .manoeuvre
+            .holding(&p.manoeuvre, target_deg - real.eso.z1, real.eso.z2);
+        let estimated = self.estimator.update(
+            &p.estimator,
+            disturbance,
+            self.inputs.wave_height,
+            holding,
+            h,
+        );
         let code = if self.inputs.sea_state >= 0 {
             self.inputs.sea_state
         } else {
@@ -374,6 +399,18 @@ impl Controller {
 
         let fusion = p.strategy == strategy::FUSION;
         let runs = |s: i32| fusion || p.strategy == s;
+        // While the vehicle manoeuvres, a law that does not drive it restarts
+        // every sample from the vehicle's observed heading (its TD at rest on
+        // z1), so its errors and fractional memories stay those of the vehicle
+        // it would take over, not of a transient it never flew. Holding, it
+        // tracks the reference as if it were driving.
+        let follows = |s: i32| fusion && !holding && self.supervisor.active != s;
+        if follows(ADRC) {
+            real.adrc.td.follow(&real.eso);
+        }
+        if follows(FOADRC) {
+            real.foadrc.td.follow(&real.eso);
+        }
         let mut commands = [0.0; 3];
         if runs(PID) {
             commands[0] = pid_command(
@@ -401,7 +438,7 @@ impl Controller {
         if fusion {
             let mut costs = [0.0; 3];
             for (cost, shadow) in costs.iter_mut().zip(self.shadows.iter_mut()) {
-                *cost = shadow.step(laws, target_deg, disturbance);
+                *cost = shadow.step(laws, disturbance);
             }
             let previous = self.outputs.rudder_command.to_degrees();
             let saturated = previous.abs() >= limit || applied.abs() >= laws.actuator.limit;
@@ -409,6 +446,7 @@ impl Controller {
                 costs,
                 code,
                 saturated,
+                settled: holding && (self.inputs.sea_state >= 0 || !self.estimator.warming_up()),
                 commands,
                 output: previous,
             };
@@ -571,6 +609,8 @@ impl Controller {
             s.switch_count as f64,
             s.offset,
         ]);
+        let m = &self.manoeuvre;
+        out.extend(m.error.stages.iter().chain(&m.rate.stages));
         out.extend(self.estimator.export());
         out.extend([self.disturbance, self.samples as f64]);
         let o = &self.outputs;
@@ -625,6 +665,9 @@ impl Controller {
         s.since_switch = c.next()?;
         s.switch_count = c.code(0, i32::MAX)?;
         s.offset = c.next()?;
+        let m = &mut self.manoeuvre;
+        c.fill(&mut m.error.stages)?;
+        c.fill(&mut m.rate.stages)?;
         let mut estimator = [0.0; 10];
         c.fill(&mut estimator)?;
         self.estimator.import(&estimator)?;

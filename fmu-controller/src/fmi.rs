@@ -349,6 +349,24 @@ static VARIABLES: &[V] = &[
         .unit("s")
         .min(0.0)
         .describe("How long the estimate must stay past a boundary before the code changes"),
+    // When the vehicle holds its heading (the fusion switches only then)
+    V::real(190, "manoeuvre_filter_time", |c| c.params.manoeuvre.filter_time)
+        .parameter_real(|c, x| c.params.manoeuvre.filter_time = x)
+        .unit("s")
+        .min(1e-3)
+        .describe("Time constant of each of the two low-pass stages that remove the wave band from the heading error and yaw rate"),
+    V::real(191, "manoeuvre_error_band", |c| c.params.si.manoeuvre_error_band)
+        .parameter_real(|c, x| c.params.si.manoeuvre_error_band = x)
+        .unit("rad")
+        .display_unit("deg")
+        .min(0.0)
+        .describe("Largest low-frequency heading error at which the vehicle counts as holding its heading"),
+    V::real(192, "manoeuvre_rate_band", |c| c.params.si.manoeuvre_rate_band)
+        .parameter_real(|c, x| c.params.si.manoeuvre_rate_band = x)
+        .unit("rad/s")
+        .display_unit("deg/s")
+        .min(0.0)
+        .describe("Largest low-frequency yaw rate at which the vehicle counts as holding its heading"),
 ];
 
 static UNITS: &[Unit] = &[
@@ -380,7 +398,7 @@ impl Model for Controller {
         "Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order \
          ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const STATE_VERSION: u16 = 2;
+    const STATE_VERSION: u16 = 3;
     const VARIABLES: &'static [Variable<Self>] = VARIABLES;
     const UNITS: &'static [Unit] = UNITS;
     const DOCUMENTATION_HTML: &'static str = include_str!("documentation.html");

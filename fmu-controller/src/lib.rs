@@ -13,6 +13,7 @@ pub mod eso;
 pub mod fmi;
 pub mod foadrc;
 pub mod fractional;
+pub mod manoeuvre;
 pub mod nlsef;
 pub mod pid;
 pub mod rate_filter;

@@ -21,7 +21,7 @@ impl Default for PidGains {
     fn default() -> Self {
         PidGains {
             kp: 0.6,
-            ki: 0.0,
+            ki: 0.2,
             kd: 1.8,
             integral_gate: 3f64.to_radians(),
             rudder_limit: 25f64.to_radians(),
@@ -47,7 +47,13 @@ impl Pid {
         let unsaturated = gains.kp * e + gains.ki * self.integral - gains.kd * rate;
         let command = unsaturated.clamp(-gains.rudder_limit, gains.rudder_limit);
         let saturating = unsaturated != command && unsaturated.signum() == e.signum();
-        if gains.ki != 0.0 && e.abs() < gains.integral_gate && !saturating {
+        // The heading already closing on the reference (e and psi_dot of one
+        // sign) needs no integral: charging it on the approach is what makes
+        // a gated integrator overshoot. Holding a heading under waves the
+        // error closes and opens alike, so a standing offset is still
+        // integrated away, at half the rate.
+        let closing = e * rate > 0.0;
+        if gains.ki != 0.0 && e.abs() < gains.integral_gate && !saturating && !closing {
             self.integral += e * h;
         }
         command

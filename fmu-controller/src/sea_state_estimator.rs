@@ -60,6 +60,15 @@ pub struct EstimatorParams {
 /// step, which matters most for ADRC's rudder activity). 0.92 is the middle.
 pub const INDEX_CALIBRATION: f64 = 0.92;
 
+impl EstimatorParams {
+    /// How long the estimated code needs at most to reach a steady sea's
+    /// code once the vehicle holds its heading: one averaging time of
+    /// warm-up, then the hold time.
+    pub fn settling_time(&self) -> f64 {
+        self.averaging_time + self.hold_time
+    }
+}
+
 impl Default for EstimatorParams {
     fn default() -> Self {
         EstimatorParams {
@@ -115,6 +124,10 @@ pub struct SeaStateEstimator {
     band_pass: BandPass,
     mean_square: f64,
     blend: f64,
+    /// Samples averaged so far: until 1/samples falls below `blend` the
+    /// mean square is the plain running mean, so the first estimate is not
+    /// biased towards the zero it would otherwise start from.
+    samples: f64,
     /// Estimated significant wave height, m.
     pub hs: f64,
     /// Estimated code.
@@ -130,6 +143,7 @@ impl SeaStateEstimator {
             band_pass: BandPass::new(p.band_center, p.band_quality, h),
             mean_square: 0.0,
             blend: 1.0 - (-h / p.averaging_time).exp(),
+            samples: 0.0,
             hs: 0.0,
             code: 0,
             candidate: 0,
@@ -138,22 +152,41 @@ impl SeaStateEstimator {
     }
 
     /// One sample: `disturbance` (deg/s^2), a wave-height measurement `wave_height`
-    /// (m, negative = none), period `h`. Returns the code in force.
+    /// (m, negative = none), whether the vehicle `holding` its heading, period
+    /// `h`. Returns the code in force.
+    ///
+    /// The index is averaged only while the vehicle holds: in a turn the
+    /// nominal model explains the yaw acceleration less well, and a 90 deg
+    /// turn at sea state 2 read as Hs 1 m (code 3) in the average.
     #[inline]
     pub fn update(
         &mut self,
         p: &EstimatorParams,
         disturbance: f64,
         wave_height: f64,
+        holding: bool,
         h: f64,
     ) -> i32 {
         let band = self.band_pass.update(disturbance);
-        self.mean_square += (band * band - self.mean_square) * self.blend;
+        if holding {
+            if self.warming_up() {
+                self.samples += 1.0;
+            }
+            let weight = self.blend.max(1.0 / self.samples);
+            self.mean_square += (band * band - self.mean_square) * weight;
+        }
         self.hs = if wave_height >= 0.0 {
             wave_height
         } else {
             self.mean_square.sqrt() / p.disturbance_per_hs
         };
+        if wave_height < 0.0 && self.warming_up() {
+            // Warming up: the code moves only once one averaging time of
+            // data stands behind the estimate (a running mean of a few wave
+            // periods scatters by a code either way and made the fusion
+            // switch back and forth). Settling time: averaging + hold time.
+            return self.code;
+        }
         let raw = nearest_code(self.hs);
         let past_margin = if raw > self.code {
             self.hs > boundary(self.code as usize) * (1.0 + p.rise_margin)
@@ -179,6 +212,13 @@ impl SeaStateEstimator {
         self.code
     }
 
+    /// True until one averaging time of data stands behind the estimate
+    /// (then the code may move; before, it is the initial 0).
+    #[inline]
+    pub fn warming_up(&self) -> bool {
+        self.samples * self.blend < 1.0
+    }
+
     /// Every field, for the FMU state.
     pub fn export(&self) -> [f64; 10] {
         let b = &self.band_pass;
@@ -192,13 +232,19 @@ impl SeaStateEstimator {
             self.code as f64,
             self.candidate as f64,
             self.candidate_time,
-            0.0,
+            self.samples,
         ]
     }
 
     pub fn import(&mut self, v: &[f64; 10]) -> Result<(), String> {
         let codes_ok = |c: f64| (0.0..=9.0).contains(&c) && c.fract() == 0.0;
-        if v.iter().any(|x| !x.is_finite()) || !codes_ok(v[6]) || !codes_ok(v[7]) || v[4] < 0.0 {
+        if v.iter().any(|x| !x.is_finite())
+            || !codes_ok(v[6])
+            || !codes_ok(v[7])
+            || v[4] < 0.0
+            || v[9] < 0.0
+            || v[9].fract() != 0.0
+        {
             return Err("sea-state estimator state is invalid".into());
         }
         self.band_pass.x = [v[0], v[1]];
@@ -208,6 +254,7 @@ impl SeaStateEstimator {
         self.code = v[6] as i32;
         self.candidate = v[7] as i32;
         self.candidate_time = v[8];
+        self.samples = v[9];
         Ok(())
     }
 }
@@ -232,7 +279,7 @@ mod tests {
         let mut e = SeaStateEstimator::new(&p, h);
         let mut switched_at = None;
         for k in 0..3000 {
-            let code = e.update(&p, 0.0, 1.0, h);
+            let code = e.update(&p, 0.0, 1.0, true, h);
             if code == 3 && switched_at.is_none() {
                 switched_at = Some(k as f64 * h);
             }
@@ -241,20 +288,20 @@ mod tests {
         assert!((t - p.hold_time).abs() < 0.02, "{t}");
         // Past the 3/4 boundary but inside the rise margin: code 3 holds.
         for _ in 0..3000 {
-            assert_eq!(e.update(&p, 0.0, boundary(3) * 1.05, h), 3);
+            assert_eq!(e.update(&p, 0.0, boundary(3) * 1.05, true, h), 3);
         }
         // Past the margin for the hold time: code 4.
         for _ in 0..3000 {
-            e.update(&p, 0.0, boundary(3) * 1.15, h);
+            e.update(&p, 0.0, boundary(3) * 1.15, true, h);
         }
         assert_eq!(e.code, 4);
         // Just below the boundary, inside the hysteresis: code 4 holds.
         for _ in 0..3000 {
-            assert_eq!(e.update(&p, 0.0, boundary(3) * 0.9, h), 4);
+            assert_eq!(e.update(&p, 0.0, boundary(3) * 0.9, true, h), 4);
         }
         // Below the margin for the hold time: back to 3.
         for _ in 0..3000 {
-            e.update(&p, 0.0, boundary(3) * 0.7, h);
+            e.update(&p, 0.0, boundary(3) * 0.7, true, h);
         }
         assert_eq!(e.code, 3);
     }

@@ -2,12 +2,20 @@
 //!
 //! Only one controller drives the plant, so e_i of Eq. 25 for the others must
 //! come from a model. Each candidate runs, in closed loop, on a nominal model
-//! of the plant (Eq. 12) driven by the disturbance estimated on the real plant
-//! (DESIGN §5: "shadow loops on the nominal model with the estimated
-//! disturbance"). Chosen over a windowed counterfactual replay because it is
-//! O(1) per sample (no replay bursts), gives every candidate a continuous J,
-//! and treats all candidates alike: the active one is scored on its shadow
-//! too, so no candidate is favoured by being judged on the real plant.
+//! of the plant (Eq. 12) driven by the disturbance estimated on the real plant.
+//! Chosen over a windowed counterfactual replay because it is O(1) per sample
+//! (no replay bursts), gives every candidate a continuous J, and treats all
+//! candidates alike: the active one is scored on its shadow too, so no
+//! candidate is favoured by being judged on the real plant.
+//!
+//! The shadows hold a fixed heading: their error is the candidate's response
+//! to the disturbance alone. The fusion chooses a law for the sea it faces;
+//! a heading change would otherwise score each law's reference response (the
+//! slow arranged transient of ADRC against the fast one of FOADRC or PID's
+//! saturated turn), which says nothing about the sea and, during every
+//! manoeuvre, outweighed the schedule by tens of deg^2 and made the fusion
+//! switch back and forth. For the linear nominal loop the error splits into a
+//! reference part and a disturbance part, so nothing the sea decides is lost.
 
 use crate::actuator::ActuatorModel;
 use crate::adrc::{Adrc, AdrcParams};
@@ -146,48 +154,43 @@ pub struct ShadowLoop {
 }
 
 impl ShadowLoop {
-    /// Candidate `strategy` (1 PID, 2 ADRC, 3 FOADRC) starting at rest on `psi_deg`.
-    pub fn new(
-        strategy: i32,
-        p: &LawParams,
-        weights: CostWeights,
-        window: usize,
-        psi_deg: f64,
-    ) -> ShadowLoop {
+    /// Candidate `strategy` (1 PID, 2 ADRC, 3 FOADRC) at rest on its held heading 0.
+    pub fn new(strategy: i32, p: &LawParams, weights: CostWeights, window: usize) -> ShadowLoop {
         let law = match strategy {
             1 => {
                 let mut filter =
                     RateFilter::new(p.rate_filter_frequency, p.rate_filter_damping, p.h);
-                filter.reset(psi_deg.to_radians());
+                filter.reset(0.0);
                 CandidateLaw::Pid {
                     pid: Pid::default(),
                     filter,
                 }
             }
             2 => CandidateLaw::Adrc {
-                adrc: Adrc::new(psi_deg),
-                eso: Eso::new(psi_deg),
+                adrc: Adrc::new(0.0),
+                eso: Eso::new(0.0),
             },
             _ => CandidateLaw::Foadrc {
-                foadrc: Foadrc::new(&p.foadrc, psi_deg, p.h),
-                eso: Eso::new(psi_deg),
+                foadrc: Foadrc::new(&p.foadrc, 0.0, p.h),
+                eso: Eso::new(0.0),
             },
         };
         ShadowLoop {
             law,
             v: 0.0,
-            psi: psi_deg,
+            psi: 0.0,
             r: 0.0,
             delta: 0.0,
             cost: CostWindow::new(weights, window),
         }
     }
 
-    /// One sample under disturbance `d` (deg/s^2) towards `target_deg`;
+    /// One sample under disturbance `d` (deg/s^2), holding heading 0;
     /// returns J of this candidate.
     #[inline]
-    pub fn step(&mut self, p: &LawParams, target_deg: f64, d: f64) -> f64 {
+    pub fn step(&mut self, p: &LawParams, d: f64) -> f64 {
         let h = p.h;
+        let target_deg = 0.0;
         let command = match &mut self.law {
             CandidateLaw::Pid { pid, filter } => {
                 pid_command(pid, filter, &p.pid, self.psi, target_deg, h)

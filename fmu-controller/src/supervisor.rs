@@ -2,11 +2,15 @@
 //! Eq. 25-26, Fig. 5-6, after Hespanha et al. 2003).
 //!
 //! The sea-state code selects the preferred strategy (a parameter table:
-//! PID for codes 0-2, ADRC for 3, FOADRC for >= 4 by default); every other
+//! PID for codes 0-2, ADRC for 3, FOADRC for 4, ADRC from 5 by default); every other
 //! candidate carries a bias in its cost. With p active and q = argmin of the
 //! biased costs, the supervisor switches to q only when J_p >= J_q + rho, the
-//! dwell time since the last switch has passed, and the rudder does not
-//! saturate. A switch is bumpless: the output keeps the old command and the
+//! dwell time since the last switch has passed, the rudder does not
+//! saturate, the vehicle holds its heading (no manoeuvre in progress:
+//! [`crate::manoeuvre`]), and the code in force is told or estimated from a
+//! warmed-up estimate (while the sea is not yet known the fusion keeps the
+//! law it started with: the costs of a sea the schedule has not seen yet
+//! cross the schedule bias back and forth). A switch is bumpless: the output keeps the old command and the
 //! difference decays (first order, `transfer_time`) onto the new law.
 
 /// Strategy codes.
@@ -41,10 +45,13 @@ pub struct SwitchingParams {
 impl Default for SwitchingParams {
     fn default() -> Self {
         SwitchingParams {
-            schedule: [
-                PID, PID, PID, ADRC, FOADRC, FOADRC, FOADRC, FOADRC, FOADRC, FOADRC,
-            ],
-            schedule_bias: 10.0,
+            // The paper's schedule for codes 0-4. From code 5 on ADRC: the
+            // 30 deg/s rudder cannot carry FOADRC's stiff linear feedback in
+            // such seas, which after a turn can lock into a rate-limited
+            // oscillation of +-25 deg rudder; ADRC's compressive fal keeps
+            // out of it (controller documentation, "Rough seas").
+            schedule: [PID, PID, PID, ADRC, FOADRC, ADRC, ADRC, ADRC, ADRC, ADRC],
+            schedule_bias: 100.0,
             hysteresis: 0.1,
             dwell_time: 2.0,
             transfer_time: 1.0,
@@ -67,6 +74,10 @@ pub struct Observation {
     pub code: i32,
     /// The rudder saturates.
     pub saturated: bool,
+    /// Nothing in progress that a switch must wait for: the vehicle holds
+    /// its heading, and the sea-state code is told or its estimate has
+    /// warmed up.
+    pub settled: bool,
     /// The three laws' commands, deg.
     pub commands: [f64; 3],
     /// The command sent last sample, deg.
@@ -119,6 +130,7 @@ impl Supervisor {
             costs,
             code,
             saturated,
+            settled,
             commands,
             output,
         } = *seen;
@@ -137,6 +149,7 @@ impl Supervisor {
             || biased[current] < biased[best] + p.hysteresis
             || self.since_switch < p.dwell_time
             || saturated
+            || !settled
         {
             return None;
         }
@@ -159,6 +172,7 @@ mod tests {
             costs,
             code,
             saturated,
+            settled: true,
             commands: [1.0, 2.0, 3.0],
             output: 1.0,
         }
@@ -188,10 +202,16 @@ mod tests {
         for _ in 0..200 {
             s.update(&p, &seen([1.0, 1.0, 1.0], 1, false), 0.01);
         }
-        // Never while saturated.
+        // Never while saturated, nor while a manoeuvre or the estimator's
+        // warm-up is in progress.
         assert!(s
             .update(&p, &seen([1.0, 1.0, 0.0], 1, true), 0.01)
             .is_none());
+        let unsettled = Observation {
+            settled: false,
+            ..seen([1.0, 1.0, 0.0], 1, false)
+        };
+        assert!(s.update(&p, &unsettled, 0.01).is_none());
         assert!(s
             .update(&p, &seen([1.0, 1.0, 0.0], 1, false), 0.01)
             .is_some());
@@ -202,7 +222,10 @@ mod tests {
     fn the_schedule_prefers_by_sea_state() {
         let p = SwitchingParams::default();
         let costs = [0.2, 0.1, 0.05];
-        assert_eq!(Supervisor::biased_costs(&p, &costs, 1), [0.2, 10.1, 10.05]);
+        assert_eq!(
+            Supervisor::biased_costs(&p, &costs, 1),
+            [0.2, 100.1, 100.05]
+        );
         let mut s = Supervisor::new(PID);
         assert!(s
             .update(

@@ -70,6 +70,18 @@ impl TrackingDifferentiator {
         }
     }
 
+    /// Restart at rest on the observed heading z1 (tracking mode of a law
+    /// that does not drive the vehicle). Not on its rate z2: a TD limited to
+    /// r = 0.27 deg/s^2 and started at the 10-20 deg/s of a PID turn plans a
+    /// stop hundreds of degrees later; at rest the law's rate feedback
+    /// (e2 = -z2) stops the vehicle instead.
+    #[inline]
+    pub fn follow(&mut self, eso: &crate::eso::Eso) {
+        self.v1 = eso.z1;
+        self.v2 = 0.0;
+        self.acceleration = 0.0;
+    }
+
     /// One sample towards `target` with acceleration limit `r` and period `h`.
     #[inline]
     pub fn update(&mut self, target: f64, r: f64, h: f64) {
