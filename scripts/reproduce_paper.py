@@ -1,12 +1,15 @@
-"""Reproduce the paper's Section 4.1 results on the built FMUs.
+"""Reproduce the paper's results on the built FMUs.
 
 ``python scripts/reproduce_paper.py [--seeds N] [--workers W] [--out DIR]``
 runs the step scenarios (no disturbance, SS1, SS3, SS4) for PID, ADRC and
 FOADRC and the fused 36 s scenario for each fixed strategy and for fusion
 (with its default supervisor settings and with the costs alone deciding),
-over N seeds, and writes into DIR (default results/): report.md with the
-paper's Tables 3-5 and Fig. 9 statistics beside ours, figures/*.png,
-metrics.csv (one row per run) and runs/*.csv (every run's signals).
+over N seeds; then the manoeuvre matrix (steps, a turn through north, a
+zig-zag and sea-state changes in a turn at codes 0-5) and the sea trials of
+Section 4.2 (Tables 6-7). It writes into DIR (default results/): report.md
+with the paper's Tables 3-7 and Fig. 9 statistics beside ours and the
+manoeuvre matrix, figures/*.png, metrics.csv (one row per paper run) and
+runs/*.csv (every paper run's signals).
 """
 
 from __future__ import annotations
@@ -19,12 +22,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from auvsim import analysis, export, figures, report  # noqa: E402
+from auvsim import analysis, export, figures, manoeuvre_report, manoeuvres, report, sea_trials  # noqa: E402
 from auvsim.campaign import (  # noqa: E402
     CALIBRATION,
     TUNED_DEFAULTS,
     fused_cases,
     run_campaign,
+    run_jobs,
     step_cases,
     switching_variant_cases,
 )
@@ -56,6 +60,19 @@ def format_summary(tables: analysis.PaperTables) -> str:
     return "\n".join(lines)
 
 
+def manoeuvre_section(seeds: int, workers: int | None, plant: Path, controller: Path, out: Path) -> str:
+    """Run the manoeuvre matrix; its report section with links to its figures."""
+    runs = run_jobs(manoeuvres.matrix_cases(), range(1, seeds + 1), manoeuvres.experiment, manoeuvres.keep,
+                    plant, controller, workers)
+    schedule = manoeuvres.declared_schedule(str(controller))
+    verdicts = manoeuvres.criteria(manoeuvres.group(runs), schedule)
+    print(f"Manoeuvre matrix: {sum(not v.failures for v in verdicts)} of {len(verdicts)} fusion cases meet "
+          f"every criterion ({seeds} seeds)")
+    pictures = manoeuvre_report.plot_manoeuvres(runs, out / "figures")
+    links = "\n".join(f"![{p.stem}]({p.relative_to(out).as_posix()})" for p in pictures)
+    return manoeuvre_report.format_manoeuvre_section(runs, schedule) + "\n\n" + links
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=100,
@@ -63,6 +80,10 @@ def build_parser() -> argparse.ArgumentParser:
                              "the wave gain was calibrated on seeds 1001-1200)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default results/)")
+    parser.add_argument("--manoeuvre-seeds", type=int, default=10,
+                        help="seeds per case of the manoeuvre matrix (default 10; 0 skips it)")
+    parser.add_argument("--trial-seeds", type=int, default=20,
+                        help="seeds per sea-trial scenario (default 20; 0 skips them)")
     parser.add_argument("--csv-decimation", type=int, default=10,
                         help="write every Nth communication point to runs/*.csv (default 10: 0.1 s)")
     return parser
@@ -89,9 +110,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         "controller FMU": f"{controller.name} {read_model_description(str(controller)).guid}",
         "wall time": f"{time.perf_counter() - start:.1f} s",
     }
+    extra = []
+    if args.manoeuvre_seeds > 0:
+        extra.append(manoeuvre_section(args.manoeuvre_seeds, args.workers, plant, controller, out))
+    if args.trial_seeds > 0:
+        results = sea_trials.run_sea_trials(range(1, args.trial_seeds + 1), plant, controller, workers=args.workers)
+        trial_figures = sea_trials.plot_sea_trials(results, out / "figures")
+        extra.append(sea_trials.report_section(results, trial_figures, relative_to=out))
+        print(sea_trials.format_summary(results))
+    run_info["wall time"] = f"{time.perf_counter() - start:.1f} s"
     calibration = {**{f"{name} (scenario)": entry for name, entry in CALIBRATION.items()},
                    **{f"{name} (FMU default)": entry for name, entry in TUNED_DEFAULTS.items()}}
-    path = report.write_report(tables, pictures, out / "report.md", calibration, run_info)
+    path = report.write_report(tables, pictures, out / "report.md", calibration, run_info, extra)
     print(format_summary(tables))
     print(f"report: {path}")
     return 0

@@ -478,8 +478,10 @@ def render_report(
     out: Path,
     calibration: Mapping[str, tuple[float, str]],
     run_info: Mapping[str, str],
+    extra_sections: Sequence[str] = (),
 ) -> str:
-    """The report's Markdown text (what :func:`write_report` writes to `out`)."""
+    """The report's Markdown text (what :func:`write_report` writes to `out`);
+    `extra_sections` (Markdown) come after the paper's Section 4.1."""
     sections = [
         f"# {TITLE}",
         "Paper: *Multi-strategy fusion based on sea state codes for AUV motion control*, Section 4.1. "
@@ -493,6 +495,7 @@ def render_report(
         format_fused_against_fixed(tables),
         format_differences(tables),
         format_figures(figures, out),
+        *extra_sections,
         format_calibration(calibration),
         HOW_TO_READ,
     ]
@@ -505,11 +508,12 @@ def write_report(
     out: Path,
     calibration: Mapping[str, tuple[float, str]],
     run_info: Mapping[str, str],
+    extra_sections: Sequence[str] = (),
 ) -> Path:
     """Write the Markdown report to `out` (e.g. ``results/report.md``); returns `out`."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(render_report(tables, figures, out, calibration, run_info), encoding="utf-8")
+    out.write_text(render_report(tables, figures, out, calibration, run_info, extra_sections), encoding="utf-8")
     return out
 
 
