@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{d18736ee-a79d-4d67-a892-53b1168230ec}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{e8719b01-3d3c-792b-d432-216d3ad9ec0b}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AuvHeadingController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -130,6 +130,9 @@
     </ScalarVariable>
     <ScalarVariable name="eso_nonlinear" valueReference="111" description="Use the paper's nonlinear ESO (beta1..3 with fal) instead of the linear bandwidth ESO" causality="parameter" variability="fixed">
       <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="eso_model_assisted" valueReference="193" description="Give the ESO the nominal model's yaw acceleration a21 v + a22 r (model_a21, model_a22, with the sway velocity observed), so z3 carries only what the model does not explain; false: the plain ESO of Eq. 17" causality="parameter" variability="fixed">
+      <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="eso_bandwidth" valueReference="112" description="Linear ESO bandwidth w0 (beta = 3 w0, 3 w0^2, w0^3; DESIGN 5: 4 rad/s)" causality="parameter" variability="fixed">
       <Real unit="rad/s" min="1e-6" start="4"/>
@@ -270,13 +273,13 @@
       <Integer min="1" max="3" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="estimator_disturbance_per_hs" valueReference="180" description="RMS wave yaw acceleration per metre of Hs (default wave_gain / (I_z - N_rdot) of the default plant)" causality="parameter" variability="fixed">
-      <Real unit="rad/(s2.m)" min="1e-12" start="0.010259192284508742"/>
+      <Real unit="rad/(s2.m)" min="1e-12" start="0.009924653405666065"/>
     </ScalarVariable>
     <ScalarVariable name="estimator_averaging_time" valueReference="181" description="Time constant of the disturbance mean-square average" causality="parameter" variability="fixed">
       <Real unit="s" min="0.001" start="40"/>
     </ScalarVariable>
     <ScalarVariable name="estimator_rise_margin" valueReference="182" description="Relative margin above a code boundary before the estimated code rises" causality="parameter" variability="fixed">
-      <Real unit="1" min="0" start="0.1"/>
+      <Real unit="1" min="0" start="0.05"/>
     </ScalarVariable>
     <ScalarVariable name="estimator_fall_margin" valueReference="184" description="Relative margin below a code boundary before the estimated code falls" causality="parameter" variability="fixed">
       <Real unit="1" min="0" max="0.99" start="0.2"/>

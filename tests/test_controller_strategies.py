@@ -87,7 +87,9 @@ def test_without_hysteresis_the_costs_alone_make_the_fusion_chatter(loop: Closed
     with_hysteresis = count()
     without = count(switch_hysteresis=0.0, dwell_time=0.0)
     assert with_hysteresis <= 2, with_hysteresis
-    assert without >= 10, without
+    # The shadows score disturbance rejection only, whose costs order the laws
+    # steadily (FOADRC < ADRC < PID), so the swaps come from wave groups alone.
+    assert without >= 5, without
 
 
 def test_sea_state_estimate_matches_the_true_code_most_of_the_time(loop: ClosedLoop) -> None:

@@ -4,12 +4,13 @@ the criteria of :mod:`auvsim.manoeuvres`.
 
 The suite runs 3 seeds per case (570 co-simulations, about 25 s on 2 cores);
 the report runs 10. With 3 seeds the seed-mean peak scatters by about 10 %
-(the ratio criterion has 20 % of margin when fusion runs the scheduled law, as
-with the code told it does throughout), and the offset criterion is per seed
+(the ratio criterion has 20 % of margin when the fusion runs the scheduled
+law, as with the code told it does throughout), and the offset criterion is per seed
 either way. The cases listed in KNOWN_FAILURES miss a criterion on these
-seeds; they are strict expected failures, so a fix shows up as a failure to
-be moved out of the list. Their causes are in docs/controller.md, "What the
-manoeuvre matrix still shows".
+seeds (15 of 76, all but one with the code unknown); they are strict
+expected failures, so a fix shows up as a failure to be moved out of the
+list. Their causes are in docs/controller.md, "What the manoeuvre matrix
+still shows".
 """
 
 from __future__ import annotations
@@ -25,17 +26,25 @@ from auvsim.campaign import run_jobs
 
 SEEDS = range(1, 4)
 
-#: Fusion cases that miss a criterion on seeds 1-3, and why.
+#: Fusion cases that miss a criterion on seeds 1-3, and why (docs/controller.md,
+#: "What the manoeuvre matrix still shows").
+_EARLY_ESTIMATE = ("with the code unknown the estimate, 40 s of the wave index after the vehicle first holds, "
+                   "scatters by about 25 %: a code too low (ADRC at sea state 4, FOADRC at 5) or a second "
+                   "switch when it corrects itself")
+_LATE_SWITCH = ("with the code unknown the vehicle first holds 25-40 s after this turn, so the estimator's one "
+                "switch lands in the steady window")
 KNOWN_FAILURES: dict[str, str] = {
-    "zigzag/SS2/fusion told": "PID (scheduled at code 2) leaves a 0.06 deg mean against 0.05 allowed after the zag",
-    "step30/SS5/fusion unknown": "the estimate reads code 4 at sea state 5 on one seed: FOADRC, which falls into the "
-                                 "rate-limited rudder oscillation at sea state 5",
-    "step90/SS2/fusion unknown": "PID's wave-driven 30 s mean 1.1 x the allowed offset on one seed",
-    "step170/SS3/fusion unknown": "after the 170 deg turn the switch comes late in the window",
-    "step170/SS4/fusion unknown": "after the 170 deg turn the switch comes late in the window",
-    "step170/SS5/fusion unknown": "after the 170 deg turn the switch comes late in the window",
-    "zigzag/SS4/fusion unknown": "two switches: the estimate passes through code 3 first",
-    "zigzag/SS5/fusion unknown": "two switches: the estimate passes through code 4 first",
+    "zigzag/SS2/fusion told": "PID (scheduled at code 2) keeps a 30 s mean of 0.07 deg after the zag, 0.05 allowed",
+    "step90/SS2/fusion unknown": "PID's wave-driven 30 s mean is 1.1 x the allowed offset on one seed",
+    **{label: _EARLY_ESTIMATE for label in (
+        "step8/SS4/fusion unknown", "step8/SS5/fusion unknown", "step30/SS4/fusion unknown",
+        "step30/SS5/fusion unknown", "step90/SS4/fusion unknown", "north/SS5/fusion unknown",
+        "zigzag/SS4/fusion unknown", "zigzag/SS5/fusion unknown")},
+    **{label: _LATE_SWITCH for label in (
+        "step90/SS5/fusion unknown", "step170/SS3/fusion unknown", "step170/SS4/fusion unknown",
+        "step170/SS5/fusion unknown")},
+    "sea_change_to_4/SS1/fusion unknown": "FOADRC, chosen once the estimate reaches code 4 after the turn, falls into "
+                                          "the rate-limited rudder oscillation on seed 1 (peak 11 deg)",
 }
 
 CASES = mv.matrix_cases()

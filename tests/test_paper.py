@@ -57,19 +57,8 @@ def test_table4_response_times(tables: PaperTables) -> None:
 def test_table5_overshoot(tables: PaperTables) -> None:
     for (strategy, scenario), value in tables.table5.items():
         assert value <= 3.0, f"{strategy} {scenario}: {value:.2f} %"
-        if strategy == "PID" and scenario in ("no_disturbance", "ss1"):
+        if strategy in ("PID", "ADRC") and scenario in ("no_disturbance", "ss1"):
             assert value <= 0.5, f"{strategy} {scenario}: {value:.2f} %"
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "ADRC's NLSEF now has real position feedback (both poles at -1 rad/s): the 136 s slow mode and the "
-    "fused standing offset are gone, but the ESO's lag during the arranged transient now shows as a "
-    "1.4 % overshoot of the 8 deg step with no disturbance (the earlier 0.2 % came from the slow mode, "
-    "which crept up instead of overshooting). docs/controller.md, 'ADRC's feedback'."))
-def test_table5_adrc_does_not_overshoot_in_calm_water(tables: PaperTables) -> None:
-    for scenario in ("no_disturbance", "ss1"):
-        value = tables.table5[("ADRC", scenario)]
-        assert value <= 0.5, f"ADRC {scenario}: {value:.2f} %"
 
 
 def test_fig9_fusion_switches_twice_after_the_code_changes(tables: PaperTables) -> None:

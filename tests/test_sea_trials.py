@@ -106,19 +106,6 @@ def test_heading_around_and_reductions() -> None:
             assert derived == pytest.approx(published, abs=0.15)
 
 
-def test_adrc_error_dynamics() -> None:
-    """The slow mode of ADRC's residual error in fal's linear zone (eps = 3 deg)."""
-    b0, eps = 0.276, math.radians(3.0)
-    gains = {"eso_b0": b0, "adrc_alpha1": 0.75, "adrc_alpha2": 1.5, "adrc_epsilon": eps}
-    # Gains placing both poles at -1 rad/s: k1 = eps^0.25 / b0, k2 = 2 eps^-0.5 / b0 (eps in deg).
-    a1, a2, slow = st.adrc_error_dynamics({**gains, "adrc_k1": 3.0**0.25 / b0, "adrc_k2": 2.0 / 3.0**0.5 / b0})
-    assert (a1, a2, slow) == pytest.approx((1.0, 2.0, 1.0), abs=1e-6)
-    # k1 = 0.02 / b0, k2 = 1.2 / b0: one pole at -0.0073 rad/s, a 136 s time constant.
-    _, _, slow = st.adrc_error_dynamics({**gains, "adrc_k1": 0.02 / b0, "adrc_k2": 1.2 / b0})
-    assert 1.0 / slow == pytest.approx(136.0, abs=1.0)
-    assert st.adrc_error_dynamics({}) is None
-
-
 def _record(scenario: st.Scenario, heading_deg: np.ndarray, strategy: np.ndarray) -> st.TrialRecord:
     time = np.linspace(0.0, st.STOP_TIME, heading_deg.size)
     return st.TrialRecord(scenario.key, 1, time, heading_deg, np.zeros_like(time), strategy.astype(np.int8))

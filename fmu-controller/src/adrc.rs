@@ -79,6 +79,6 @@ impl Adrc {
         } else {
             0.0
         };
-        u0 + (feed_forward - eso.z3) / b0
+        u0 + (feed_forward - eso.z3 - eso.known) / b0
     }
 }

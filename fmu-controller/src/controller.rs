@@ -150,6 +150,7 @@ impl Default for ControllerParams {
                 foadrc,
                 actuator,
                 model: NominalModel::default(),
+                model_assisted_eso: true,
                 rate_filter_frequency: 15.0,
                 rate_filter_damping: 0.7,
                 h: 0.01,
@@ -377,7 +378,9 @@ impl Controller {
         let (y_deg, target_deg) = (y.to_degrees(), target.to_degrees());
         let real = &mut self.real;
         let applied = real.applied;
-        real.eso.update(&laws.eso, y_deg, applied, laws.b0, h);
+        let known = laws.known(real.disturbance.v, &real.eso);
+        real.eso
+            .update(&laws.eso, y_deg, applied, laws.b0, known, h);
         let disturbance = real
             .disturbance
             .update(&laws.model, &real.eso, applied, laws.b0, h);
@@ -420,6 +423,7 @@ impl Controller {
                 y_deg,
                 target_deg,
                 h,
+                holding,
             );
         }
         if runs(ADRC) {

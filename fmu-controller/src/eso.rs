@@ -39,6 +39,11 @@ pub struct Eso {
     pub z1: f64,
     pub z2: f64,
     pub z3: f64,
+    /// The known part f0 of the yaw acceleration used at the last update
+    /// (deg/s^2; 0 for the plain ESO): with a model-assisted ESO z3
+    /// estimates only what the nominal model does not explain, and the laws
+    /// cancel z3 + f0.
+    pub known: f64,
 }
 
 impl Eso {
@@ -48,13 +53,16 @@ impl Eso {
             z1: y,
             z2: 0.0,
             z3: 0.0,
+            known: 0.0,
         }
     }
 
     /// One explicit-Euler sample with measurement `y`, applied input `u`,
-    /// input gain `b0` and period `h`.
+    /// input gain `b0`, the known part `known` of the acceleration (the
+    /// nominal model's f0(z), 0 for the plain ESO) and period `h`:
+    /// z2' = z3 + f0 + b0 u - beta2(e).
     #[inline]
-    pub fn update(&mut self, gains: &EsoGains, y: f64, u: f64, b0: f64, h: f64) {
+    pub fn update(&mut self, gains: &EsoGains, y: f64, u: f64, b0: f64, known: f64, h: f64) {
         let e = self.z1 - y;
         let (c1, c2, c3) = match *gains {
             EsoGains::Linear { bandwidth: w } => (3.0 * w * e, 3.0 * w * w * e, w * w * w * e),
@@ -71,7 +79,8 @@ impl Eso {
         };
         let (z1, z2, z3) = (self.z1, self.z2, self.z3);
         self.z1 = z1 + h * (z2 - c1);
-        self.z2 = z2 + h * (z3 - c2 + b0 * u);
+        self.z2 = z2 + h * (z3 + known - c2 + b0 * u);
+        self.known = known;
         self.z3 = z3 - h * c3;
     }
 }
@@ -98,7 +107,7 @@ mod tests {
         let mut eso = Eso::new(0.0);
         for k in 0..3000 {
             let u = u_of(k as f64 * h);
-            eso.update(&gains, y, u, b0, h);
+            eso.update(&gains, y, u, b0, 0.0, h);
             ydot += h * (d + b0 * u);
             y += h * ydot;
         }

@@ -135,6 +135,9 @@ static VARIABLES: &[V] = &[
     V::boolean(111, "eso_nonlinear", |c| c.params.eso.nonlinear)
         .parameter_boolean(|c, on| c.params.eso.nonlinear = on)
         .describe("Use the paper's nonlinear ESO (beta1..3 with fal) instead of the linear bandwidth ESO"),
+    V::boolean(193, "eso_model_assisted", |c| c.params.laws.model_assisted_eso)
+        .parameter_boolean(|c, on| c.params.laws.model_assisted_eso = on)
+        .describe("Give the ESO the nominal model's yaw acceleration a21 v + a22 r (model_a21, model_a22, with the sway velocity observed), so z3 carries only what the model does not explain; false: the plain ESO of Eq. 17"),
     V::real(112, "eso_bandwidth", |c| c.params.eso.bandwidth)
         .parameter_real(|c, x| c.params.eso.bandwidth = x)
         .unit("rad/s")

@@ -81,6 +81,6 @@ impl Foadrc {
         } else {
             0.0
         };
-        u0 + (feed_forward - eso.z3) / b0
+        u0 + (feed_forward - eso.z3 - eso.known) / b0
     }
 }

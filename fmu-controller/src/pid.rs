@@ -37,13 +37,16 @@ pub struct Pid {
 
 impl Pid {
     /// One sample of Eq. 16: error `e` (rad, smallest signed), measured heading
-    /// rate `rate` (rad/s), sample period `h`. Returns the saturated command.
+    /// rate `rate` (rad/s), sample period `h`, whether the vehicle is
+    /// `holding` its heading. Returns the saturated command.
     ///
     /// u = Kp e + Ki \int e - Kd psi_dot; e' = -psi_dot for a constant reference.
-    /// The integral is frozen while the command saturates in the direction of
-    /// the error or while |e| exceeds the gate.
+    /// The integral runs only while the vehicle holds its heading (it is there
+    /// for standing offsets, which only a hold has; charged during a turn's
+    /// approach it makes the step overshoot), and is frozen while the command
+    /// saturates in the direction of the error or while |e| exceeds the gate.
     #[inline]
-    pub fn update(&mut self, gains: &PidGains, e: f64, rate: f64, h: f64) -> f64 {
+    pub fn update(&mut self, gains: &PidGains, e: f64, rate: f64, h: f64, holding: bool) -> f64 {
         let unsaturated = gains.kp * e + gains.ki * self.integral - gains.kd * rate;
         let command = unsaturated.clamp(-gains.rudder_limit, gains.rudder_limit);
         let saturating = unsaturated != command && unsaturated.signum() == e.signum();
@@ -53,7 +56,7 @@ impl Pid {
         // error closes and opens alike, so a standing offset is still
         // integrated away, at half the rate.
         let closing = e * rate > 0.0;
-        if gains.ki != 0.0 && e.abs() < gains.integral_gate && !saturating && !closing {
+        if gains.ki != 0.0 && holding && e.abs() < gains.integral_gate && !saturating && !closing {
             self.integral += e * h;
         }
         command
@@ -68,9 +71,9 @@ mod tests {
     fn proportional_and_derivative_signs() {
         let g = PidGains::default();
         let mut pid = Pid::default();
-        assert!(pid.update(&g, 0.1, 0.0, 0.01) > 0.0);
-        assert!(pid.update(&g, 0.0, 0.1, 0.01) < 0.0);
-        assert_eq!(pid.update(&g, 10.0, 0.0, 0.01), g.rudder_limit);
+        assert!(pid.update(&g, 0.1, 0.0, 0.01, true) > 0.0);
+        assert!(pid.update(&g, 0.0, 0.1, 0.01, true) < 0.0);
+        assert_eq!(pid.update(&g, 10.0, 0.0, 0.01, true), g.rudder_limit);
     }
 
     #[test]
@@ -81,11 +84,15 @@ mod tests {
         };
         let mut pid = Pid::default();
         for _ in 0..1000 {
-            pid.update(&g, 1.0, 0.0, 0.01); // outside the gate, saturated
+            pid.update(&g, 1.0, 0.0, 0.01, true); // outside the gate, saturated
         }
         assert_eq!(pid.integral, 0.0);
         for _ in 0..100 {
-            pid.update(&g, 0.01, 0.0, 0.01);
+            pid.update(&g, 0.01, 0.0, 0.01, false); // manoeuvring
+        }
+        assert_eq!(pid.integral, 0.0);
+        for _ in 0..100 {
+            pid.update(&g, 0.01, 0.0, 0.01, true);
         }
         assert!((pid.integral - 0.01).abs() < 1e-12);
     }

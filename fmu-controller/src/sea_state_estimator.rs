@@ -15,7 +15,9 @@
 /// Representative Hs per code (the plant's defaults; Table 2 ranges), m.
 pub const REPRESENTATIVE_HS: [f64; 10] = [0.0, 0.1, 0.3, 1.0, 2.0, 3.25, 5.0, 7.5, 11.5, 16.0];
 
-/// Hs boundary between code c and c + 1 (geometric mean of the representatives).
+/// Hs boundary between code c and c + 1 (geometric mean of the
+/// representatives: code 1's 0.1 m sits at the top of its Table 2 range, so
+/// Table 2's own 0.1 m boundary would split a sea-state 1 record in two).
 pub fn boundary(c: usize) -> f64 {
     if c == 0 {
         0.5 * REPRESENTATIVE_HS[1]
@@ -38,7 +40,9 @@ pub struct EstimatorParams {
     pub disturbance_per_hs: f64,
     /// Time constant of the mean-square average, s.
     pub averaging_time: f64,
-    /// Relative margin above a boundary before the code rises.
+    /// Relative margin above a boundary before the code rises (0.05: a
+    /// 40 s average of a weak sea-state 4 record on seed 3 reads 1.45-1.5 m,
+    /// under 1.1 x the 1.41 m boundary for 20 % of the time).
     pub rise_margin: f64,
     /// Relative margin below a boundary before the code falls. Larger than
     /// the rise margin: keeping too weak a controller in a rising sea costs
@@ -54,11 +58,11 @@ pub struct EstimatorParams {
 }
 
 /// Measured ratio of the index's RMS to the wave yaw acceleration's on the
-/// default plant (paper-mode waves, 3 seeds x 400 s at codes 1, 3, 4): 1.00
-/// under PID, 0.85 under ADRC, 0.91 under FOADRC (the ESO and the servo
-/// model see the rudder one sample early in a master that couples after the
-/// step, which matters most for ADRC's rudder activity). 0.92 is the middle.
-pub const INDEX_CALIBRATION: f64 = 0.92;
+/// default plant with the model-assisted ESO (paper-mode waves, heading
+/// held, 3 seeds x 300 s at codes 1, 3, 4 and 5; the estimated over the
+/// plant's Hs with the calibration at 0.92): 0.969 under PID, 0.965 under
+/// ADRC, 0.983 under FOADRC, so 0.92 x 0.97.
+pub const INDEX_CALIBRATION: f64 = 0.89;
 
 impl EstimatorParams {
     /// How long the estimated code needs at most to reach a steady sea's
@@ -74,7 +78,7 @@ impl Default for EstimatorParams {
         EstimatorParams {
             disturbance_per_hs: INDEX_CALIBRATION * (3.7f64 / 331.8).to_degrees(),
             averaging_time: 40.0,
-            rise_margin: 0.1,
+            rise_margin: 0.05,
             fall_margin: 0.2,
             hold_time: 8.0,
             band_center: 0.8,
@@ -288,7 +292,7 @@ mod tests {
         assert!((t - p.hold_time).abs() < 0.02, "{t}");
         // Past the 3/4 boundary but inside the rise margin: code 3 holds.
         for _ in 0..3000 {
-            assert_eq!(e.update(&p, 0.0, boundary(3) * 1.05, true, h), 3);
+            assert_eq!(e.update(&p, 0.0, boundary(3) * 1.03, true, h), 3);
         }
         // Past the margin for the hold time: code 4.
         for _ in 0..3000 {

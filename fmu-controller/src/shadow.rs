@@ -58,6 +58,14 @@ impl Default for NominalModel {
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 impl NominalModel {
+    /// The yaw acceleration the hull's own motion explains, a21 v + a22 r
+    /// (deg/s^2; v in m/s, r in deg/s): the known part f0 of a
+    /// model-assisted ESO.
+    #[inline]
+    pub fn yaw_part(&self, v: f64, r_deg: f64) -> f64 {
+        self.a21 * v / DEG + self.a22 * r_deg
+    }
+
     /// (v', r') with r, delta and d in degrees (v in m/s, r' in deg/s^2).
     #[inline]
     fn derivatives(&self, v: f64, r_deg: f64, delta_deg: f64, d_deg: f64) -> (f64, f64) {
@@ -92,7 +100,7 @@ impl DisturbanceObserver {
     ) -> f64 {
         let (v_dot, r_dot_model) = model.derivatives(self.v, eso.z2, applied_deg, 0.0);
         self.v += h * v_dot;
-        eso.z3 + b0 * applied_deg - r_dot_model
+        eso.z3 + eso.known + b0 * applied_deg - r_dot_model
     }
 }
 
@@ -107,10 +115,25 @@ pub struct LawParams {
     pub foadrc: FoadrcParams,
     pub actuator: ActuatorModel,
     pub model: NominalModel,
+    /// Give the ESO the nominal model's yaw acceleration f0 = a21 v + a22 r.
+    pub model_assisted_eso: bool,
     pub rate_filter_frequency: f64,
     pub rate_filter_damping: f64,
     /// Sample period h, s.
     pub h: f64,
+}
+
+impl LawParams {
+    /// The known acceleration f0 for an ESO at sway velocity `v` (m/s): the
+    /// nominal model's part with a model-assisted ESO, else 0.
+    #[inline]
+    pub fn known(&self, v: f64, eso: &Eso) -> f64 {
+        if self.model_assisted_eso {
+            self.model.yaw_part(v, eso.z2)
+        } else {
+            0.0
+        }
+    }
 }
 
 /// PID command in degrees from heading and target in degrees (PID gains
@@ -123,10 +146,11 @@ pub fn pid_command(
     y_deg: f64,
     target_deg: f64,
     h: f64,
+    holding: bool,
 ) -> f64 {
     let y = y_deg.to_radians();
     let (_, rate) = filter.update(y);
-    pid.update(gains, (target_deg - y_deg).to_radians(), rate, h)
+    pid.update(gains, (target_deg - y_deg).to_radians(), rate, h, holding)
         .to_degrees()
 }
 
@@ -193,14 +217,14 @@ impl ShadowLoop {
         let target_deg = 0.0;
         let command = match &mut self.law {
             CandidateLaw::Pid { pid, filter } => {
-                pid_command(pid, filter, &p.pid, self.psi, target_deg, h)
+                pid_command(pid, filter, &p.pid, self.psi, target_deg, h, true)
             }
             CandidateLaw::Adrc { adrc, eso } => {
-                eso.update(&p.eso, self.psi, self.delta, p.b0, h);
+                eso.update(&p.eso, self.psi, self.delta, p.b0, p.known(self.v, eso), h);
                 adrc.command(&p.adrc, target_deg, eso, p.b0, h)
             }
             CandidateLaw::Foadrc { foadrc, eso } => {
-                eso.update(&p.eso, self.psi, self.delta, p.b0, h);
+                eso.update(&p.eso, self.psi, self.delta, p.b0, p.known(self.v, eso), h);
                 foadrc.command(&p.foadrc, target_deg, eso, p.b0, h)
             }
         };

@@ -44,8 +44,8 @@ the seed means) beside the paper's.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -365,50 +365,10 @@ class ScenarioSummary:
 
 @dataclass
 class SeaTrialResults:
-    """Both scenarios: the summaries and the kept runs, by scenario key, and
-    the controller's ADRC gains (:func:`read_adrc_gains`; empty: unknown)."""
+    """Both scenarios: the summaries and the kept runs, by scenario key."""
 
     summaries: dict[str, ScenarioSummary]
     records: dict[str, list[TrialRecord]]
-    adrc_gains: dict[str, float] = field(default_factory=dict)
-
-
-#: The controller parameters (start values) that set ADRC's position feedback.
-ADRC_GAIN_PARAMETERS: tuple[str, ...] = (
-    "eso_b0", "adrc_k1", "adrc_k2", "adrc_alpha1", "adrc_alpha2", "adrc_epsilon",
-)
-
-
-def read_adrc_gains(controller_fmu: str | Path) -> dict[str, float]:
-    """The start values of :data:`ADRC_GAIN_PARAMETERS` in the controller's
-    modelDescription (FMI units: ``adrc_epsilon`` in rad)."""
-    from fmpy import read_model_description
-
-    description = read_model_description(str(controller_fmu))
-    return {v.name: float(v.start) for v in description.modelVariables
-            if v.name in ADRC_GAIN_PARAMETERS and v.start is not None}
-
-
-def adrc_error_dynamics(gains: Mapping[str, float]) -> tuple[float, float, float] | None:
-    """``(a1, a2, slow)`` of ADRC's residual error dynamics in fal's linear zone.
-
-    With the ESO cancelling the disturbance and ``|e| < eps``, the NLSEF
-    ``u0 = k1 fal(e1, alpha1, eps) + k2 fal(e2, alpha2, eps)`` (errors in deg)
-    leaves ``e'' = -a2 e' - a1 e`` with ``a1 = b0 k1 eps**(alpha1 - 1)`` and
-    ``a2 = b0 k2 eps**(alpha2 - 1)``; ``slow`` is the decay rate of its slow
-    mode (rad/s; the real part if the poles are complex). None if a gain is
-    missing.
-    """
-    try:
-        b0, k1, k2 = gains["eso_b0"], gains["adrc_k1"], gains["adrc_k2"]
-        alpha1, alpha2, eps = gains["adrc_alpha1"], gains["adrc_alpha2"], math.degrees(gains["adrc_epsilon"])
-    except KeyError:
-        return None
-    a1 = b0 * k1 * eps ** (alpha1 - 1.0)
-    a2 = b0 * k2 * eps ** (alpha2 - 1.0)
-    disc = a2 * a2 - 4.0 * a1
-    slow = (a2 - math.sqrt(disc)) / 2.0 if disc >= 0.0 else a2 / 2.0
-    return a1, a2, slow
 
 
 def analyse(records: Iterable[TrialRecord]) -> SeaTrialResults:
@@ -437,7 +397,6 @@ def run_sea_trials(
     records = run_jobs(list(scenarios), list(seeds), experiment, record, plant_fmu, controller_fmu,
                        workers=workers, progress=progress)
     results = analyse(records)
-    results.adrc_gains = read_adrc_gains(controller_fmu)
     return results
 
 
@@ -519,22 +478,6 @@ def format_switch(summary: ScenarioSummary) -> str:
             f"in {once} of {len(counts)} runs.")
 
 
-def _slow_mode_text(gains: Mapping[str, float]) -> str:
-    """A sentence on ADRC's slow error mode when its time constant is long
-    against the window ('' if it is short or the gains are unknown)."""
-    dynamics = adrc_error_dynamics(gains)
-    if dynamics is None:
-        return ""
-    a1, a2, slow = dynamics
-    if not slow > 0.0 or 1.0 / slow < WINDOW_LENGTH / 4.0:
-        return ""
-    return (f" ADRC's position feedback is slow: with the ESO cancelling the disturbance and |e| within fal's "
-            f"linear zone (eps = {math.degrees(gains['adrc_epsilon']):g} deg) the error obeys "
-            f"e'' = -{a2:.3g} e' - {a1:.3g} e (the controller's k1, k2, alpha1, alpha2 and b0), whose slow mode "
-            f"has a time constant of {1.0 / slow:.0f} s against the {WINDOW_LENGTH:g} s window, so the offset a "
-            "switch leaves is still there in the later window.")
-
-
 def _why_different(results: SeaTrialResults) -> str:
     """The paragraph on why the absolute numbers differ from the trial's."""
     lines = [
@@ -542,8 +485,8 @@ def _why_different(results: SeaTrialResults) -> str:
         "(4.30, 3.00, 9.82 and 4.30 deg, to 0.01 deg): the vehicle held a standing offset of 3-10 deg "
         "below the desired heading, and the RMSE is mostly that offset (sqrt(RMSE² - SSE²) leaves 0.9-4.1 deg "
         "of oscillation). The simulated vehicle has no such offset: the plant has no standing yaw moment (no "
-        "steering bias, trim moment or compass error, which a real vehicle has and which a PID without integral "
-        "action would leave as an offset), and the ESO of ADRC and FOADRC would cancel one anyway. Our errors are "
+        "steering bias, trim moment or compass error, which a real vehicle has), and the PID's integral and the "
+        "ESO of ADRC and FOADRC would remove one anyway. Our errors are "
         "the wave-driven oscillation, so our RMSE is a fraction of the trial's, our SSE (|mean e| over 40 s) is "
         "the hundredths to a tenth of a degree left when that oscillation is averaged, and Max, Min and RMS sit within "
         "a degree or two of 300 deg (ratios near 1 say only that both hold about 300 deg). The reductions are the "
@@ -559,7 +502,6 @@ def _why_different(results: SeaTrialResults) -> str:
                 f"\n\nIn {sc.title.split(':')[0].lower()} the SSE is *not* reduced ({_fmt_percent(sse)}): "
                 f"{sc.earlier}'s |mean e| over its window is {fmt_deg(summary.earlier('SSE').mean)} deg, "
                 f"{sc.later}'s {fmt_deg(summary.later('SSE').mean)} deg."
-                + (_slow_mode_text(results.adrc_gains) if sc.later == "ADRC" else "")
             )
     return "".join(lines)
 
