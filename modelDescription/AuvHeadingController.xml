@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{e8719b01-3d3c-792b-d432-216d3ad9ec0b}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{33fa8ff0-ff73-02e1-c52f-2209b5d58e15}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AuvHeadingController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -86,7 +86,7 @@
     <ScalarVariable name="cost_foadrc" valueReference="9" description="Switching objective J of FOADRC (Eq. 26) on its shadow loop; 0 unless strategy = 0" causality="output" variability="continuous" initial="calculated">
       <Real unit="deg2"/>
     </ScalarVariable>
-    <ScalarVariable name="disturbance_estimate" valueReference="10" description="ESO total disturbance z3 (psi'' = z3 + b0 delta)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="disturbance_estimate" valueReference="10" description="ESO extended state z3: with eso_model_assisted the yaw acceleration the nominal model does not explain (psi'' = z3 + f0 + b0 delta), else the total disturbance (psi'' = z3 + b0 delta)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="sea_state_used" valueReference="11" description="Sea-state code in force: the input, or the estimate when the input is -1" causality="output" variability="discrete" initial="calculated">

@@ -69,7 +69,7 @@ static VARIABLES: &[V] = &[
     V::real(10, "disturbance_estimate", |c| c.outputs.disturbance_estimate)
         .unit("rad/s2")
         .display_unit("deg/s2")
-        .describe("ESO total disturbance z3 (psi'' = z3 + b0 delta)"),
+        .describe("ESO extended state z3: with eso_model_assisted the yaw acceleration the nominal model does not explain (psi'' = z3 + f0 + b0 delta), else the total disturbance (psi'' = z3 + b0 delta)"),
     V::integer(11, "sea_state_used", |c| c.outputs.sea_state_used)
         .describe("Sea-state code in force: the input, or the estimate when the input is -1"),
     V::integer(12, "switch_count", |c| c.outputs.switch_count)
