@@ -7,7 +7,7 @@ the report runs 10. With 3 seeds the seed-mean peak scatters by about 10 %
 (the ratio criterion has 20 % of margin when the fusion runs the scheduled
 law, as with the code told it does throughout), and the offset criterion is per seed
 either way. The cases listed in KNOWN_FAILURES miss a criterion on these
-seeds (15 of 76, all but one with the code unknown); they are strict
+seeds (12 of 76, all but one with the code unknown); they are strict
 expected failures, so a fix shows up as a failure to be moved out of the
 list. Their causes are in docs/controller.md, "What the manoeuvre matrix
 still shows".
@@ -29,20 +29,15 @@ SEEDS = range(1, 4)
 #: Fusion cases that miss a criterion on seeds 1-3, and why (docs/controller.md,
 #: "What the manoeuvre matrix still shows").
 _EARLY_ESTIMATE = ("with the code unknown the estimate, 40 s of the wave index after the vehicle first holds, "
-                   "scatters by about 25 %: a code too low (ADRC at sea state 4, FOADRC at 5) or a second "
-                   "switch when it corrects itself")
-_LATE_SWITCH = ("with the code unknown the vehicle first holds 25-40 s after this turn, so the estimator's one "
-                "switch lands in the steady window")
+                   "scatters by about 25 %: a code too low (ADRC at sea state 4) or, at sea state 5, code 4 "
+                   "first (FOADRC) and a second switch to code 5's ADRC when it corrects itself")
 KNOWN_FAILURES: dict[str, str] = {
     "zigzag/SS2/fusion told": "PID (scheduled at code 2) keeps a 30 s mean of 0.07 deg after the zag, 0.05 allowed",
-    "step90/SS2/fusion unknown": "PID's wave-driven 30 s mean is 1.1 x the allowed offset on one seed",
+    "zigzag/SS2/fusion unknown": "PID (the estimate's code 2) keeps a 30 s mean of 0.07 deg after the zag",
     **{label: _EARLY_ESTIMATE for label in (
         "step8/SS4/fusion unknown", "step8/SS5/fusion unknown", "step30/SS4/fusion unknown",
-        "step30/SS5/fusion unknown", "step90/SS4/fusion unknown", "north/SS5/fusion unknown",
-        "zigzag/SS4/fusion unknown", "zigzag/SS5/fusion unknown")},
-    **{label: _LATE_SWITCH for label in (
-        "step90/SS5/fusion unknown", "step170/SS3/fusion unknown", "step170/SS4/fusion unknown",
-        "step170/SS5/fusion unknown")},
+        "step30/SS5/fusion unknown", "step90/SS5/fusion unknown", "step170/SS5/fusion unknown",
+        "north/SS5/fusion unknown", "zigzag/SS4/fusion unknown", "zigzag/SS5/fusion unknown")},
     "sea_change_to_4/SS1/fusion unknown": "FOADRC, chosen once the estimate reaches code 4 after the turn, falls into "
                                           "the rate-limited rudder oscillation on seed 1 (peak 11 deg)",
 }
@@ -117,7 +112,7 @@ def test_windows_follow_the_slowest_arranged_transient_and_the_estimator() -> No
         legs = np.abs(np.diff([0.0] + [h for _, h in m.changes]))
         largest = float(legs.max()) if m.name != "north" else 20.0
         assert m.steady_start >= m.last_change + 2.0 * math.sqrt(largest / 0.27) + 15.0
-        assert m.steady_start_unknown >= m.last_change + 20.0 + mv.ESTIMATOR_SETTLING
+        assert m.steady_start_unknown >= m.last_change + 40.0 + mv.ESTIMATOR_SETTLING
         assert m.stop_time == m.steady_start_unknown + mv.STEADY_LENGTH
 
 

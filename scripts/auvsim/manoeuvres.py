@@ -14,8 +14,9 @@ code told, the window opens when the slowest law has arrived (ADRC's
 arranged transient takes ``2 sqrt(leg / r)``, 50 s for 170 deg at
 r = 0.27 deg/s^2) and had 15 s to settle. With the code unknown, it opens
 :data:`UNKNOWN_WINDOW_DELAY` after the last reference change: the fusion
-starts on the law of code 0 (PID), which holds the new heading within 20 s;
-the estimator averages only while the vehicle holds and settles
+starts on the law of code 0 (PID), and the vehicle counts as holding its new
+heading 25-40 s after the change (measured up to a 170 deg turn at sea state
+5); the estimator averages only while the vehicle holds and settles
 :data:`ESTIMATOR_SETTLING` later; then 12 s for the one switch to the
 scheduled law and its transfer. Every run lasts until the later window ends,
 so the fixed laws are judged over both.
@@ -57,9 +58,9 @@ ESTIMATOR_SETTLING: float = 48.0
 #: Earliest steady-window start with the code told, s.
 EARLIEST_STEADY_START: float = 30.0
 #: Steady-window start with the code unknown, after the last reference change:
-#: 20 s for PID to hold the heading, the estimator's settling, 12 s for the switch
-#: and its transfer, 5 s to spare.
-UNKNOWN_WINDOW_DELAY: float = 20.0 + ESTIMATOR_SETTLING + 12.0 + 5.0
+#: 40 s until the vehicle holds the heading under PID, the estimator's
+#: settling, 12 s for the switch and its transfer, 5 s to spare.
+UNKNOWN_WINDOW_DELAY: float = 40.0 + ESTIMATOR_SETTLING + 12.0 + 5.0
 #: Length of every steady window, s.
 STEADY_LENGTH: float = 30.0
 #: Largest fusion / scheduled-strategy ratio of the seed-mean steady peak |e|.
