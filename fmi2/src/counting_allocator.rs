@@ -7,10 +7,26 @@
 //! ```
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicIsize, AtomicUsize, Ordering};
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 static LIVE_BYTES: AtomicIsize = AtomicIsize::new(0);
+
+thread_local! {
+    /// Allocations made on this thread: the test harness's own threads
+    /// allocate while a test runs (more so on a loaded machine), and must not
+    /// count against the code under test. A const-initialised `Cell` needs no
+    /// allocation to reach.
+    static THREAD_ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+#[inline]
+fn counted() {
+    ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    // try_with: the slot is gone while the thread is being torn down.
+    let _ = THREAD_ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
 
 /// Forwards to the system allocator; counts every allocation and
 /// reallocation, and the bytes currently allocated.
@@ -19,7 +35,7 @@ pub struct CountingAllocator;
 // SAFETY: every call is forwarded unchanged to `System`.
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        counted();
         LIVE_BYTES.fetch_add(layout.size() as isize, Ordering::Relaxed);
         unsafe { System.alloc(layout) }
     }
@@ -30,13 +46,13 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        counted();
         LIVE_BYTES.fetch_add(layout.size() as isize, Ordering::Relaxed);
         unsafe { System.alloc_zeroed(layout) }
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        counted();
         LIVE_BYTES.fetch_add(
             new_size as isize - layout.size() as isize,
             Ordering::Relaxed,
@@ -55,11 +71,16 @@ pub fn live_bytes() -> isize {
     LIVE_BYTES.load(Ordering::Relaxed)
 }
 
-/// How many allocations `body` made (run it single-threaded).
+/// Allocations so far on the calling thread.
+pub fn thread_allocations() -> usize {
+    THREAD_ALLOCATIONS.with(Cell::get)
+}
+
+/// How many allocations `body` made on the calling thread.
 pub fn count(body: impl FnOnce()) -> usize {
-    let before = allocations();
+    let before = thread_allocations();
     body();
-    allocations() - before
+    thread_allocations() - before
 }
 
 /// Allocations made by `steps` communication steps of an instance of `M`
