@@ -85,7 +85,8 @@ def test_section_has_the_manoeuvre_table_with_the_numbers() -> None:
     assert f"{len(SEEDS)} seeds per case" in section
     assert f"{mv.PEAK_RATIO:g} x" in section and f"{mv.MIN_DWELL:g} s" in section
     assert f"{mv.SWITCH_GRACE:g} s after the last reference change" in section
-    assert "30-60 s told, 85-115 s unknown" in section
+    told, unknown = STEP.steady_start, STEP.steady_start_unknown
+    assert f"{told:g}-{told + mv.STEADY_LENGTH:g} s told, {unknown:g}-{unknown + mv.STEADY_LENGTH:g} s unknown" in section
     rows = _table_rows(section, STEP.title)
     assert len(rows) == 2
     told, unknown = rows
