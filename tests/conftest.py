@@ -16,7 +16,14 @@ SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 if str(SCRIPTS) not in sys.path:
     sys.path.insert(0, str(SCRIPTS))
 
-from auvsim.paths import BUILD_COMMAND, controller_fmu_path, plant_fmu_path  # noqa: E402
+import os  # noqa: E402
+import subprocess  # noqa: E402
+import tempfile  # noqa: E402
+
+from auvsim.paths import BUILD_COMMAND, controller_fmu_path, plant_fmu_path, repo_root  # noqa: E402
+
+#: The second vendor's plant: a pythonfmu Nomoto model (interop/plant_swap/).
+NOMOTO_SOURCE = repo_root() / "interop" / "plant_swap" / "NomotoHeadingPlant.py"
 
 
 def _require(path: Path) -> Path:
@@ -44,3 +51,25 @@ def controller_fmu() -> Path:
 def fmu_pair(plant_fmu: Path, controller_fmu: Path) -> tuple[Path, Path]:
     """``(plant, controller)`` paths, for the closed-loop tests."""
     return plant_fmu, controller_fmu
+
+
+@pytest.fixture(scope="session")
+def nomoto_fmu() -> Path:
+    """Build the pythonfmu plant into build/plant_swap/ (atomically: concurrent sessions are safe).
+
+    One copy per test session: a second copy of the pythonfmu binary loaded
+    into the same process (it hooks into the running interpreter) is the
+    suspect of a heap corruption seen once at interpreter exit."""
+    out_dir = repo_root() / "build" / "plant_swap"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    target = out_dir / "NomotoHeadingPlant.fmu"
+    with tempfile.TemporaryDirectory(dir=out_dir, prefix="build-") as tmp:
+        proc = subprocess.run(
+            [sys.executable, "-m", "pythonfmu", "build", "-f", str(NOMOTO_SOURCE), "-d", tmp],
+            capture_output=True, text=True, timeout=120,
+        )
+        built = Path(tmp) / "NomotoHeadingPlant.fmu"
+        if proc.returncode != 0 or not built.is_file():
+            pytest.fail(f"pythonfmu build failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}", pytrace=False)
+        os.replace(built, target)
+    return target

@@ -11,8 +11,6 @@ FAIL with the build command (a green run must mean it was exercised).
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -114,21 +112,6 @@ def test_identity_map_file_runs_compiled(fmu_pair: tuple[Path, Path]) -> None:
     with ClosedLoop(*fmu_pair, loop="python") as loop:
         assert_bit_identical(loop.run(experiment), result)
         assert loop.last_loop == "python"
-
-
-@pytest.fixture(scope="module")
-def nomoto_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The pythonfmu plant of interop/plant_swap/, built into a temporary directory."""
-    out = tmp_path_factory.mktemp("plant_swap")
-    proc = subprocess.run(
-        [sys.executable, "-m", "pythonfmu", "build", "-f", str(PLANT_SWAP / "NomotoHeadingPlant.py"),
-         "-d", str(out)],
-        capture_output=True, text=True, timeout=120,
-    )
-    built = out / "NomotoHeadingPlant.fmu"
-    if proc.returncode != 0 or not built.is_file():
-        pytest.fail(f"pythonfmu build failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}", pytrace=False)
-    return built
 
 
 def test_a_converting_connection_map_falls_back_to_python(nomoto_fmu: Path, controller_fmu: Path) -> None:

@@ -12,10 +12,6 @@ at test time with PyPI's pythonfmu into ``build/plant_swap/``.  Its map is
 from __future__ import annotations
 
 import math
-import os
-import subprocess
-import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -34,28 +30,9 @@ from auvsim.profiles import StepReference
 from auvsim.scenarios import step_experiment
 
 PLANT_SWAP = repo_root() / "interop" / "plant_swap"
-NOMOTO_SOURCE = PLANT_SWAP / "NomotoHeadingPlant.py"
 NOMOTO_MAP = PLANT_SWAP / "NomotoHeadingPlant.map.json"
 IDENTITY_MAP = PLANT_SWAP / "AuvHeadingPlant.map.json"
 K, T = 0.916, 3.91  # Nomoto constants of the default AuvHeadingPlant (DESIGN.md section 4)
-
-
-@pytest.fixture(scope="session")
-def nomoto_fmu() -> Path:
-    """Build the pythonfmu plant into build/plant_swap/ (atomically: concurrent sessions are safe)."""
-    out_dir = repo_root() / "build" / "plant_swap"
-    out_dir.mkdir(parents=True, exist_ok=True)
-    target = out_dir / "NomotoHeadingPlant.fmu"
-    with tempfile.TemporaryDirectory(dir=out_dir, prefix="build-") as tmp:
-        proc = subprocess.run(
-            [sys.executable, "-m", "pythonfmu", "build", "-f", str(NOMOTO_SOURCE), "-d", tmp],
-            capture_output=True, text=True, timeout=120,
-        )
-        built = Path(tmp) / "NomotoHeadingPlant.fmu"
-        if proc.returncode != 0 or not built.is_file():
-            pytest.fail(f"pythonfmu build failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}", pytrace=False)
-        os.replace(built, target)
-    return target
 
 
 @pytest.fixture(scope="module")
