@@ -124,8 +124,12 @@ fn day_long_run_without_drift() {
     assert_eq!(report.time_mismatches, 0, "the FMU time drifted");
     assert_eq!(report.final_time, 86_400.0);
     assert_eq!(report.non_finite_reads, 0, "an output went non-finite");
+    // A coarse guard against cost that grows with the run (state that
+    // accumulates would make the last million steps many times dearer than
+    // the first: an O(n) step gives about 16x here), not a timing benchmark:
+    // on a loaded 2-core machine the same code has measured 1.65x.
     assert!(
-        report.cost_ratio() <= 1.5,
+        report.cost_ratio() <= 3.0,
         "the cost per step grew from {:.0} to {:.0} ns",
         report.first_ns_per_step,
         report.last_ns_per_step
