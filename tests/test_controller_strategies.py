@@ -1,5 +1,5 @@
 """ADRC, FOADRC and the hysteresis-switched fusion in closed loop with the
-built plant FMU (issue 4)."""
+built plant FMU."""
 
 from __future__ import annotations
 

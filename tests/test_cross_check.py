@@ -1,4 +1,4 @@
-"""FMI cross-check artifacts (issue 6, item 4).
+"""FMI cross-check artifacts.
 
 ``interop/cross_check/<Model>/`` holds, per FMU, ``<Model>_in.csv``,
 ``<Model>_ref.csv``, ``<Model>_ref.opt`` and a README, made by

@@ -1,5 +1,5 @@
 """What is inside each .fmu: the FMI 2.0 layout and a binary that depends on
-system libraries only (issue 2)."""
+system libraries only."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Real importer call patterns on both FMUs (issue 6, item 5), with FMPy.
+"""Real importer call patterns on both FMUs, with FMPy.
 
 Each pattern is one test:
 

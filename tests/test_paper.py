@@ -84,8 +84,8 @@ def test_fig9_each_segment_is_within_25_percent_of_the_scheduled_strategy(tables
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "Issue 5 asks each segment to be within 1.25x of the BEST fixed strategy, but FOADRC is the "
-    "best fixed strategy in every segment (as in the paper's Table 3), and issues 4-5 require PID at "
+    "Each segment within 1.25x of the BEST fixed strategy cannot hold: FOADRC is the best fixed strategy "
+    "in every segment (as in the paper's Table 3), and the paper's schedule puts PID at "
     "SS1 and ADRC at SS3: the two demands contradict each other (results/report.md, Fig. 9 against "
     "the fixed strategies)."))
 def test_fig9_each_segment_is_within_25_percent_of_the_best_fixed_strategy(tables: PaperTables) -> None:

@@ -1,4 +1,4 @@
-"""The plant's disturbance environment on the built FMU (issue 3): paper-mode
+"""The plant's disturbance environment on the built FMU: paper-mode
 wave moment, sea-state changes, calculated parameters, seeds and FMU state."""
 
 from __future__ import annotations

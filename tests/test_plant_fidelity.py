@@ -1,4 +1,4 @@
-"""Spectral waves and the nonlinear hull on the built plant FMU (issue 3)."""
+"""Spectral waves and the nonlinear hull on the built plant FMU."""
 
 from __future__ import annotations
 

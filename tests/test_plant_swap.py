@@ -1,4 +1,4 @@
-"""Plant swap (issue 6, item 3): the unchanged controller FMU drives a plant FMU
+"""Plant swap: the unchanged controller FMU drives a plant FMU
 from another toolchain through a connection map file.
 
 The second plant is ``interop/plant_swap/NomotoHeadingPlant.py``, a first-order

@@ -26,7 +26,7 @@ pub struct Case {
     pub integers: &'static [(&'static str, i32)],
     /// Real parameters and inputs set before initialization and held.
     pub reals: &'static [(&'static str, f64)],
-    /// Budget in ns per step, if the issue sets one.
+    /// Budget in ns per step, where the performance docs set one.
     pub budget_ns: Option<f64>,
 }
 

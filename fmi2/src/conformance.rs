@@ -3042,7 +3042,7 @@ pub fn unsupported_functions<M: Model>(library: &Path) {
     });
 }
 
-// ---- 13. reliability (issue 7) ------------------------------------------------------
+// ---- 13. reliability ----------------------------------------------------------------
 
 /// Hostile FMU-state blobs are refused with `fmi2Error` and a line from
 /// fmi2DeSerializeFMUstate (naming the reason where it is a header field),

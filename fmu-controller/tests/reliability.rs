@@ -1,4 +1,4 @@
-//! Reliability tests (issue 7) of the built `AuvHeadingController` binary,
+//! Reliability tests of the built `AuvHeadingController` binary,
 //! driven only through its FMI 2.0 C symbols
 //! (`target/<profile>/deps/libfmu_controller.so`). One test per item of
 //! docs/reliability.md; the checks live in `fmi2::reliability`,

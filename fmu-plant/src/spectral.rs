@@ -106,7 +106,7 @@ use std::f64::consts::TAU;
 
 /// Acceleration of gravity, m/s^2.
 pub const GRAVITY: f64 = 9.81;
-/// Default number of wave components (the issue asks for at least 100).
+/// Default number of wave components (at least 100, so the record has no repeat period).
 pub const DEFAULT_COMPONENTS: usize = 100;
 /// Default JONSWAP peak-enhancement factor (mean JONSWAP value).
 pub const DEFAULT_GAMMA: f64 = 3.3;

@@ -1,4 +1,4 @@
-//! Reliability tests (issue 7) of the built `AuvHeadingPlant` binary, driven
+//! Reliability tests of the built `AuvHeadingPlant` binary, driven
 //! only through its FMI 2.0 C symbols (`target/<profile>/deps/libfmu_plant.so`).
 //! One test per item of docs/reliability.md; the checks live in
 //! `fmi2::reliability`, `fmi2::fuzz` and `fmi2::conformance`, shared with
