@@ -35,7 +35,7 @@
   <Connections>
     <VariableConnection>
       <Variable simulator="plant" name="heading_measured"/>
-      <Variable simulator="controller" name="heading"/>
+      <Variable simulator="controller" name="heading_measured"/>
     </VariableConnection>
     <VariableConnection>
       <Variable simulator="controller" name="rudder_command"/>

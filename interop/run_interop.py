@@ -37,15 +37,15 @@ Coupling of each tool (what the comparison has to allow for):
   (each component: set inputs, ``doStep``, read outputs; then the connections
   are applied), but (1) no exchange at initialization: every connector starts
   at 0.0, so in the first step ``[0, h)`` the controller sees
-  ``heading = 0`` (an 8 deg error for one sample, a saturated rudder kick)
-  and both ``sea_state`` inputs are 0; (2) a top-level input evaluated at
-  ``t_k`` reaches the components only with the connections after that step,
+  ``heading_measured = 0`` (an 8 deg error for one sample, a saturated rudder
+  kick) and both ``sea_state`` inputs are 0; (2) a top-level input evaluated
+  at ``t_k`` reaches the components only with the connections after that step,
   i.e. one step late, so we pass ``schedule(t + h)``; (3) the row stamped
   ``t_k`` holds the values after the step, i.e. at ``t_{k+1}``; (4) the SSD's
   ParameterBindings are ignored: the parameter set must be passed, with
   component-prefixed names (:func:`fmpy_parameter_set` reads it from the
-  archive).  The start kick makes the heading differ from the master by up
-  to ~0.14 deg in the first seconds, decaying with the loop dynamics
+  archive).  The start kick makes the heading differ from the master by up to
+  ~0.14 deg in the first seconds, decaying with the loop dynamics
   (FMPY_TOLERANCES_DEG).
 
 Usage::

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{33fa8ff0-ff73-02e1-c52f-2209b5d58e15}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{8de1dd79-a3cc-77a6-9646-e01417f1fa8f}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AuvHeadingController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -59,7 +59,7 @@
     <ScalarVariable name="heading_reference" valueReference="0" description="Desired heading psi_d (any angle; the error is the smallest signed angle)" causality="input" variability="continuous">
       <Real unit="rad" displayUnit="deg" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="heading" valueReference="1" description="Measured heading psi (wrapped or unwrapped)" causality="input" variability="continuous">
+    <ScalarVariable name="heading_measured" valueReference="1" description="Measured heading psi (wrapped or unwrapped)" causality="input" variability="continuous">
       <Real unit="rad" displayUnit="deg" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="sea_state" valueReference="2" description="WMO sea-state code 0..9, or -1 when unknown (then estimated)" causality="input" variability="discrete">

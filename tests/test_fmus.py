@@ -77,7 +77,7 @@ def test_controller_alone_rudder_sign_matches_error(
     signals = np.array(
         [(0.0, math.radians(reference_deg), math.radians(heading_deg)),
          (2.0, math.radians(reference_deg), math.radians(heading_deg))],
-        dtype=[("time", np.float64), ("heading_reference", np.float64), ("heading", np.float64)],
+        dtype=[("time", np.float64), ("heading_reference", np.float64), ("heading_measured", np.float64)],
     )
     result = simulate_fmu(
         str(controller_fmu),

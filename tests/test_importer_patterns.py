@@ -84,7 +84,7 @@ def unpacked(plant_fmu: Path, controller_fmu: Path) -> Iterator[dict[str, Unpack
 # What each FMU gets and what we look at.
 INPUTS = {
     PLANT: {"rudder_command": math.radians(10.0), "sea_state": 3},
-    CONTROLLER: {"heading_reference": math.radians(20.0), "heading": math.radians(12.0), "sea_state": 3},
+    CONTROLLER: {"heading_reference": math.radians(20.0), "heading_measured": math.radians(12.0), "sea_state": 3},
 }
 OUTPUTS = {
     PLANT: ["heading", "heading_measured", "yaw_rate", "rudder_angle", "wave_yaw_moment"],

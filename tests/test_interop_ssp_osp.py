@@ -97,10 +97,10 @@ def test_interop_files_match_the_fused_scenario() -> None:
         for p in root.findall("ssv:Parameters/ssv:Parameter", ns):
             (value,) = list(p)
             got[p.get("name")] = int(value.get("value")) if value.tag.endswith("Integer") else float(value.get("value"))
-        # The controller's heading start value (for FMPy, which does not
-        # exchange at initialization) is the plant's initial heading.
+        # The controller's heading_measured start value (for FMPy, which does
+        # not exchange at initialization) is the plant's initial heading.
         if component == "controller":
-            assert math.isclose(got.pop("heading"), float(experiment.plant_parameters["initial_heading"]))
+            assert math.isclose(got.pop("heading_measured"), float(experiment.plant_parameters["initial_heading"]))
         assert got == params, component
 
     osp = {"o": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}

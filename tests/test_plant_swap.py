@@ -145,7 +145,7 @@ def test_controller_holds_the_8_degree_step_on_the_swapped_plant(swapped: Closed
     assert np.allclose(result.heading, np.radians(result["plant.HeadingDeg"]), atol=1e-15)
     assert np.allclose(result["plant.yaw_rate"], np.radians(result["plant.HeadingRateDegS"]), atol=1e-15)
     assert np.array_equal(result["plant.heading_measured"], result.heading)  # no sensor model
-    assert np.array_equal(result["controller.heading"], result.heading)
+    assert np.array_equal(result["controller.heading_measured"], result.heading)
 
 
 @pytest.mark.parametrize("strategy", [0, 1, 2, 3])

@@ -22,7 +22,7 @@
 //!
 //! 1. read all plant outputs (Real, Integer, Boolean blocks);
 //! 2. set the controller inputs `heading_reference = reference[k]`,
-//!    `heading = plant Real output [i_measured]`, then the Integer
+//!    `heading_measured = plant Real output [i_measured]`, then the Integer
 //!    `sea_state = controller_sea_state[k]` if it differs from the value
 //!    last set (or nothing was set since `fmi2Reset`);
 //! 3. read all controller outputs;
@@ -165,7 +165,7 @@ pub struct LoopArgs {
     pub plant_in_real: Block<f64>,
     /// Plant Integer input: `[sea_state]` (length 1) or empty (length 0).
     pub plant_in_integer: Block<i32>,
-    /// Controller Real inputs: `[heading_reference, heading]` (length 2).
+    /// Controller Real inputs: `[heading_reference, heading_measured]` (length 2).
     pub controller_in_real: Block<f64>,
     /// Controller Integer input: `[sea_state]` (length 1).
     pub controller_in_integer: Block<i32>,

@@ -20,9 +20,9 @@ fn take_log() -> Vec<String> {
 /// A mock instance: Real and Integer variables indexed by value reference.
 /// Plant: `real[0]` heading_measured, `real[1]` heading, `real[2]` rudder
 /// input, `int[0]` step counter output, `int[1]` sea_state input, `int[2]`
-/// a Boolean output.  Controller: `real[0]` reference, `real[1]` heading,
-/// `real[2]` rudder output, `int[0]` sea_state input, `int[1]` sea state
-/// used (output), `int[2]` a Boolean output.
+/// a Boolean output.  Controller: `real[0]` reference, `real[1]`
+/// heading_measured, `real[2]` rudder output, `int[0]` sea_state input,
+/// `int[1]` sea state used (output), `int[2]` a Boolean output.
 struct Mock {
     name: &'static str,
     real: [f64; 3],

@@ -134,7 +134,7 @@ fn write_index(out: &Path, written: &[(String, String)]) -> Result<(), String> {
         text.push_str(&format!("| `{file}` | `{guid}` |\n"));
     }
     text.push_str(
-        "\nConnect `AuvHeadingPlant.heading_measured` to `AuvHeadingController.heading` and\n\
+        "\nConnect `AuvHeadingPlant.heading_measured` to `AuvHeadingController.heading_measured` and\n\
          `AuvHeadingController.rudder_command` to `AuvHeadingPlant.rudder_command`; see the\n\
          repository README for importing them into other tools.\n",
     );

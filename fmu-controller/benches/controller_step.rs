@@ -53,7 +53,7 @@ const CRATE: &str = "fmu_controller";
 /// Inputs held during the run: reference 8 deg, heading 7.98 deg.
 const INPUTS: &[(&str, f64)] = &[
     ("heading_reference", 0.139_626_340_159_546_37),
-    ("heading", 0.139_277_274_309_147_5),
+    ("heading_measured", 0.139_277_274_309_147_5),
 ];
 
 const CASES: &[Case] = &[
@@ -163,7 +163,7 @@ impl<'l> ClosedLoop<'l> {
             plant,
             k: 0,
             vr_measured: [value_reference::<Plant>("heading_measured")],
-            vr_heading: [value_reference::<Controller>("heading")],
+            vr_heading: [value_reference::<Controller>("heading_measured")],
             vr_command: [value_reference::<Controller>("rudder_command")],
             vr_rudder: [value_reference::<Plant>("rudder_command")],
         }

@@ -32,7 +32,7 @@ static VARIABLES: &[V] = &[
         .unit("rad")
         .display_unit("deg")
         .describe("Desired heading psi_d (any angle; the error is the smallest signed angle)"),
-    V::real(1, "heading", |c| c.inputs.heading)
+    V::real(1, "heading_measured", |c| c.inputs.heading)
         .input_real(|c, x| c.inputs.heading = x)
         .unit("rad")
         .display_unit("deg")

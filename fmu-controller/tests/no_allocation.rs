@@ -13,7 +13,7 @@ static ALLOCATOR: CountingAllocator = CountingAllocator;
 #[test]
 fn do_step_does_not_allocate() {
     let vr = value_reference::<Controller>;
-    let (heading, reference) = (vr("heading"), vr("heading_reference"));
+    let (heading, reference) = (vr("heading_measured"), vr("heading_reference"));
     let outputs = [vr("rudder_command"), vr("heading_error"), vr("cost_adrc")];
     let settings = [vr("strategy"), vr("sea_state")];
     assert_stepping_does_not_allocate::<Controller, _>(

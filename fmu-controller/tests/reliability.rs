@@ -44,7 +44,7 @@ fn fuzz_config(calls: u64) -> FuzzConfig {
     let mut cfg = FuzzConfig::new(fuzz::seed_from_env(SEED), calls);
     // Communication steps must be whole multiples of sample_period (0.01 s).
     cfg.accepts_step = |ns| ns % 10_000_000 == 0;
-    // Known issue (docs/reliability.md): a heading input above
+    // Known issue (docs/reliability.md): a heading_measured input above
     // f64::MAX * pi / 180 = 3.14e306 rad set before initialization makes the
     // controller's internal state and outputs NaN (Controller::initialize
     // converts it to degrees). Legal calls use smaller magnitudes; larger
@@ -152,8 +152,11 @@ fn closed_loop(
     let p = Slave::instantiate(&plib, "plant", &fmi2::description::guid::<Plant>(), false).unwrap();
     let cvr = abi::value_reference::<Controller>;
     let pvr = abi::value_reference::<Plant>;
-    let (reference, heading, sea_state_c) =
-        (cvr("heading_reference"), cvr("heading"), cvr("sea_state"));
+    let (reference, heading, sea_state_c) = (
+        cvr("heading_reference"),
+        cvr("heading_measured"),
+        cvr("sea_state"),
+    );
     let (rudder, switch_count) = (cvr("rudder_command"), cvr("switch_count"));
     let c_outputs: Vec<u32> = Controller::VARIABLES
         .iter()

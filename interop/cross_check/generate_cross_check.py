@@ -188,12 +188,12 @@ def controller_inputs() -> np.ndarray:
     rows = list(range(len(times)))
     rows.insert(step, step)
     data = np.zeros(len(rows), dtype=[
-        ("time", np.float64), ("heading_reference", np.float64), ("heading", np.float64),
+        ("time", np.float64), ("heading_reference", np.float64), ("heading_measured", np.float64),
         ("sea_state", np.int32), ("wave_height", np.float64),
     ])
     data["time"] = times[rows]
     data["heading_reference"] = reference_rad[rows]
-    data["heading"] = heading_rad[rows]
+    data["heading_measured"] = heading_rad[rows]
     data["sea_state"] = code[rows]
     data["wave_height"] = -1.0
     data["heading_reference"][step] = np.radians(30.0)  # left-hand value of the step
@@ -228,7 +228,7 @@ CASES: dict[str, Case] = {
         ("rudder_command", "active_strategy", "heading_error", "disturbance_estimate",
          "sea_state_used", "switch_count", "cost_pid", "cost_adrc", "cost_foadrc"),
         "open loop: heading reference 30 deg, an 8 deg step at 1 s and a turn to 300 deg at 18 s "
-        "(across 0/360); a heading input that follows it with a 3 s lag plus a wave-like "
+        "(across 0/360); a `heading_measured` input that follows it with a 3 s lag plus a wave-like "
         "sinusoid and seeded noise, wrapped to [0, 2 pi); sea state SS0 / SS1 / SS3 / SS4 as "
         "for the plant; default parameters (strategy 0: the hysteresis-switched fusion)",
     ),

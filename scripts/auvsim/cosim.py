@@ -3,7 +3,7 @@
 Wiring (FMI variable names)::
 
     reference(t) ---------------------------> controller.heading_reference
-    plant.heading_measured -----------------> controller.heading
+    plant.heading_measured -----------------> controller.heading_measured
     schedule(t) (or -1 = unknown) ----------> controller.sea_state
     controller.rudder_command --------------> plant.rudder_command
     schedule(t) ----------------------------> plant.sea_state
@@ -21,7 +21,8 @@ accumulated ``t += h`` drift), ``k = 0 .. N``:
 
 1. read all plant outputs at ``t_k``;
 2. set the controller inputs: ``heading_reference = reference(t_k)``,
-   ``heading = heading_measured(t_k)``, ``sea_state = schedule(t_k)``;
+   ``heading_measured = plant.heading_measured(t_k)``,
+   ``sea_state = schedule(t_k)``;
 3. read all controller outputs (``rudder_command`` ...);
 4. set the plant inputs: ``rudder_command``, ``sea_state = schedule(t_k)``
    (the Integer ``sea_state`` inputs of both FMUs are set at the
@@ -118,7 +119,7 @@ PLANT_SEA_STATE_INPUT = "sea_state"
 PLANT_HEADING = "heading"
 PLANT_HEADING_MEASURED = "heading_measured"
 CONTROLLER_REFERENCE_INPUT = "heading_reference"
-CONTROLLER_HEADING_INPUT = "heading"
+CONTROLLER_HEADING_INPUT = "heading_measured"
 CONTROLLER_SEA_STATE_INPUT = "sea_state"
 CONTROLLER_RUDDER_OUTPUT = "rudder_command"
 
