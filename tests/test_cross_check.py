@@ -82,7 +82,10 @@ def test_fmpy_reproduces_the_reference_within_the_cross_check_band(model: str, f
 
 def test_the_generator_writes_a_valid_cross_check_tree(fmus: dict[str, Path]) -> None:
     """Regenerate into build/ in the cross-check repository layout (with the .fmu) and
-    let FMPy's own cross-check validator judge it; the inputs are deterministic."""
+    let FMPy's own cross-check validator judge it. The regenerated inputs equal the
+    committed ones to 1e-12 relative, not character for character: they come from
+    numpy's exp, whose SIMD code rounds differently on AVX-512 and AVX2 CPUs (the
+    FMUs themselves are checked bit for bit on the committed inputs)."""
     (repo_root() / "build").mkdir(exist_ok=True)
     out = Path(tempfile.mkdtemp(prefix="cross_check-", dir=repo_root() / "build"))  # kept if the test fails
     assert xc.main(["--fmu-dir", str(fmu_dir()), "--out", str(out), "--layout"]) == 0
@@ -93,7 +96,10 @@ def test_the_generator_writes_a_valid_cross_check_tree(fmus: dict[str, Path]) ->
         assert validate_test_fmu(str(model_dir)) == []
         assert (model_dir / f"{model}.fmu").is_file()
         committed = CROSS_CHECK / model
-        assert (model_dir / f"{model}_in.csv").read_text() == (committed / f"{model}_in.csv").read_text()
+        regenerated, original = xc.read_csv(model_dir / f"{model}_in.csv"), xc.read_csv(committed / f"{model}_in.csv")
+        assert regenerated.dtype.names == original.dtype.names
+        for name in original.dtype.names:
+            np.testing.assert_allclose(regenerated[name], original[name], rtol=1e-12, atol=1e-15, err_msg=name)
         assert (model_dir / f"{model}_ref.opt").read_text() == (committed / f"{model}_ref.opt").read_text()
         checks = xc.validate_result(xc.read_csv(model_dir / f"{model}_ref.csv"), xc.read_csv(committed / f"{model}_ref.csv"))
         assert all(c.passed for c in checks), checks

@@ -3,6 +3,7 @@ system libraries only."""
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import zipfile
@@ -27,3 +28,47 @@ def test_archive_layout_and_system_only_dependencies(which: str, request: pytest
     ldd = subprocess.run(["ldd", str(tmp_path / binary)], capture_output=True, text=True, check=True).stdout
     libraries = {re.split(r"\s", line.strip())[0].rsplit("/", 1)[-1] for line in ldd.splitlines() if line.strip()}
     assert libraries <= SYSTEM_LIBRARIES, f"{identifier}: non-system dependencies {libraries - SYSTEM_LIBRARIES}"
+
+
+#: Set by scripts/test-platforms.sh for the portable release FMUs (fmu-build --platforms linux64,win64).
+PORTABLE = os.environ.get("AUV_PORTABLE_FMUS") == "1"
+
+#: The oldest glibc the portable linux64 binaries load on.
+OLDEST_GLIBC = (2, 17)
+
+#: Windows system DLLs (Windows 10 and later; bcryptprimitives.dll is where the
+#: Rust standard library takes its random seed from since Windows 10).
+WINDOWS_SYSTEM_DLLS = {"kernel32.dll", "msvcrt.dll", "ntdll.dll", "userenv.dll", "ws2_32.dll",
+                       "api-ms-win-core-synch-l1-2-0.dll", "bcryptprimitives.dll"}
+
+#: The 34 functions of the FMI 2.0 co-simulation API, and nothing else.
+FMI2_FUNCTION_COUNT = 34
+
+
+def _glibc_versions(binary: Path) -> set[tuple[int, int]]:
+    dynamic = subprocess.run(["objdump", "-T", str(binary)], capture_output=True, text=True, check=True).stdout
+    return {(int(major), int(minor)) for major, minor in re.findall(r"GLIBC_(\d+)\.(\d+)", dynamic)}
+
+
+@pytest.mark.skipif(not PORTABLE, reason="the portable release FMUs are tested by scripts/test-platforms.sh")
+@pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
+def test_portable_archive_has_both_platforms(which: str, request: pytest.FixtureRequest, tmp_path: Path) -> None:
+    """linux64 needs no glibc newer than 2.17; win64 imports Windows system DLLs only
+    and exports exactly the FMI 2.0 co-simulation functions."""
+    fmu: Path = request.getfixturevalue(which)
+    identifier = fmu.stem
+    linux, windows = f"binaries/linux64/{identifier}.so", f"binaries/win64/{identifier}.dll"
+    with zipfile.ZipFile(fmu) as archive:
+        assert {linux, windows} <= set(archive.namelist())
+        archive.extract(linux, tmp_path)
+        archive.extract(windows, tmp_path)
+    versions = _glibc_versions(tmp_path / linux)
+    assert versions and max(versions) <= OLDEST_GLIBC, f"{identifier}: needs GLIBC_{max(versions)}"
+
+    pe = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", str(tmp_path / windows)],
+                        capture_output=True, text=True, check=True).stdout
+    imports = {name.lower() for name in re.findall(r"DLL Name: (\S+)", pe)}
+    assert imports <= WINDOWS_SYSTEM_DLLS, f"{identifier}: non-system imports {imports - WINDOWS_SYSTEM_DLLS}"
+    export_table = pe.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]
+    exports = set(re.findall(r"^\s*\[\s*\d+\] (\w+)$", export_table, re.MULTILINE))
+    assert len(exports) == FMI2_FUNCTION_COUNT and all(e.startswith("fmi2") for e in exports), exports

@@ -34,7 +34,9 @@ use std::sync::Mutex;
 // ---- locating the binary ----------------------------------------------------
 
 /// The cdylib of `crate_name` (underscores, e.g. `"fmu_plant"`) that `cargo test`
-/// built for the running test binary.
+/// built for the running test binary, or, when `FMI2_BINARY_DIR` is set, the
+/// file of that name in that folder (the packager's copies of the shipped
+/// binaries: the platform tests check exactly what goes into the `.fmu`).
 ///
 /// Cargo compiles a `crate-type = ["cdylib", "rlib"]` library once for both
 /// types into `target/<profile>/deps/` next to the integration-test binary.
@@ -43,15 +45,24 @@ use std::sync::Mutex;
 /// uses it. The path follows `CARGO_TARGET_DIR` and `--target` because it is
 /// derived from [`std::env::current_exe`].
 pub fn cdylib_path(crate_name: &str) -> PathBuf {
-    let exe = std::env::current_exe().expect("current_exe");
-    let deps = exe
-        .parent()
-        .expect("the test binary has a parent directory");
     let file = format!(
         "{}{crate_name}{}",
         std::env::consts::DLL_PREFIX,
         std::env::consts::DLL_SUFFIX
     );
+    if let Some(dir) = std::env::var_os("FMI2_BINARY_DIR") {
+        let path = Path::new(&dir).join(&file);
+        assert!(
+            path.is_file(),
+            "FMI2_BINARY_DIR: {} not found",
+            path.display()
+        );
+        return path;
+    }
+    let exe = std::env::current_exe().expect("current_exe");
+    let deps = exe
+        .parent()
+        .expect("the test binary has a parent directory");
     let path = deps.join(&file);
     assert!(
         path.is_file(),
@@ -125,6 +136,8 @@ impl<M: Model> Interface<M> {
 
     /// The drive input at step `k` of run `variant`: non-zero, slowly varying,
     /// inside the variable's range.
+    // Compared only within one process: the platform sin is fine here.
+    #[allow(clippy::disallowed_methods)]
     fn drive_value(&self, variant: u32, k: u64) -> f64 {
         let x = 0.1 + 0.05 * variant as f64 + 0.08 * (0.05 * k as f64).sin();
         x.clamp(
@@ -771,6 +784,23 @@ pub fn exported_symbols<M: Model>(library: &Path) {
         );
     }
 
+    let expected: BTreeSet<String> = names.iter().map(|s| s.to_string()).collect();
+    if cfg!(windows) {
+        let bytes = std::fs::read(library).unwrap_or_else(|e| panic!("{}: {e}", library.display()));
+        let exported: BTreeSet<String> = pe_exported_names(&bytes)
+            .unwrap_or_else(|e| panic!("{}: {e}", library.display()))
+            .into_iter()
+            .collect();
+        let missing: Vec<_> = expected.difference(&exported).collect();
+        let extra: Vec<_> = exported.difference(&expected).collect();
+        assert!(
+            missing.is_empty() && extra.is_empty(),
+            "export table of {}: missing {missing:?}, unexpected {extra:?}",
+            library.display()
+        );
+        return;
+    }
+
     let output = match std::process::Command::new("nm")
         .args(["-D", "--defined-only"])
         .arg(library)
@@ -806,7 +836,6 @@ pub fn exported_symbols<M: Model>(library: &Path) {
             other_symbols.push(format!("{kind} {name}"));
         }
     }
-    let expected: BTreeSet<String> = names.iter().map(|s| s.to_string()).collect();
     let missing: Vec<_> = expected.difference(&text_symbols).collect();
     let extra: Vec<_> = text_symbols.difference(&expected).collect();
     assert!(
@@ -819,6 +848,62 @@ pub fn exported_symbols<M: Model>(library: &Path) {
         "nm -D --defined-only {}: unexpected non-function dynamic symbols {other_symbols:?}",
         library.display()
     );
+}
+
+/// The names in a PE (Windows DLL) export table.
+pub fn pe_exported_names(dll: &[u8]) -> Result<Vec<String>, String> {
+    let u16_at = |at: usize| -> Result<usize, String> {
+        dll.get(at..at + 2)
+            .map(|b| u16::from_le_bytes([b[0], b[1]]) as usize)
+            .ok_or_else(|| format!("truncated at byte {at}"))
+    };
+    let u32_at = |at: usize| -> Result<usize, String> {
+        dll.get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            .ok_or_else(|| format!("truncated at byte {at}"))
+    };
+    let pe = u32_at(0x3c)?;
+    if dll.get(pe..pe + 4) != Some(b"PE\0\0") {
+        return Err("no PE signature".into());
+    }
+    let sections = u16_at(pe + 6)?;
+    let optional = pe + 24;
+    if u16_at(optional)? != 0x20b {
+        return Err("not a PE32+ (64-bit) image".into());
+    }
+    // Data directory 0 of a PE32+ optional header: the export table.
+    let export_rva = u32_at(optional + 112)?;
+    let section_table = optional + u16_at(pe + 20)?;
+    let to_offset = |rva: usize| -> Result<usize, String> {
+        for i in 0..sections {
+            let header = section_table + 40 * i;
+            let (size, address, raw) = (
+                u32_at(header + 8)?,
+                u32_at(header + 12)?,
+                u32_at(header + 20)?,
+            );
+            if (address..address + size).contains(&rva) {
+                return Ok(rva - address + raw);
+            }
+        }
+        Err(format!("RVA {rva:#x} is in no section"))
+    };
+    if export_rva == 0 {
+        return Ok(Vec::new());
+    }
+    let directory = to_offset(export_rva)?;
+    let count = u32_at(directory + 24)?;
+    let names = to_offset(u32_at(directory + 32)?)?;
+    (0..count)
+        .map(|i| {
+            let start = to_offset(u32_at(names + 4 * i)?)?;
+            let len = dll[start..]
+                .iter()
+                .position(|&b| b == 0)
+                .ok_or("unterminated export name")?;
+            Ok(String::from_utf8_lossy(&dll[start..start + len]).into_owned())
+        })
+        .collect()
 }
 
 // ---- 2. fmi2Instantiate --------------------------------------------------------
@@ -3476,10 +3561,47 @@ pub fn parallel_instances_migrating<M: Model>(library: &Path, instances: u32, th
 
 /// Resident memory of this process (`VmRSS` of /proc/self/status), KiB;
 /// `None` where there is no procfs.
+#[cfg(not(windows))]
 pub fn resident_kib() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
     line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// Resident memory of this process (the working set), KiB.
+#[cfg(windows)]
+pub fn resident_kib() -> Option<u64> {
+    /// PROCESS_MEMORY_COUNTERS of psapi.h.
+    #[repr(C)]
+    #[derive(Default)]
+    struct Counters {
+        cb: u32,
+        page_fault_count: u32,
+        peak_working_set_size: usize,
+        working_set_size: usize,
+        quota_peak_paged_pool_usage: usize,
+        quota_paged_pool_usage: usize,
+        quota_peak_non_paged_pool_usage: usize,
+        quota_non_paged_pool_usage: usize,
+        pagefile_usage: usize,
+        peak_pagefile_usage: usize,
+    }
+    #[link(name = "kernel32")]
+    extern "system" {
+        fn GetCurrentProcess() -> *mut std::ffi::c_void;
+        fn K32GetProcessMemoryInfo(
+            process: *mut std::ffi::c_void,
+            counters: *mut Counters,
+            cb: u32,
+        ) -> i32;
+    }
+    let mut counters = Counters {
+        cb: std::mem::size_of::<Counters>() as u32,
+        ..Counters::default()
+    };
+    // SAFETY: the pseudo-handle of this process and a correctly sized struct.
+    let ok = unsafe { K32GetProcessMemoryInfo(GetCurrentProcess(), &mut counters, counters.cb) };
+    (ok != 0).then_some(counters.working_set_size as u64 / 1024)
 }
 
 /// Resident memory around [`memory_cycles`].

@@ -3426,7 +3426,9 @@ impl<'l, M: Model> Fuzzer<'l, M> {
     }
 }
 
-/// The drive input of the reference sequence at step `k`.
+/// The drive input of the reference sequence at step `k` (compared only
+/// within one process: the platform sin is fine here).
+#[allow(clippy::disallowed_methods)]
 fn drive_value(k: u64) -> f64 {
     0.1 + 0.08 * (0.05 * k as f64).sin()
 }

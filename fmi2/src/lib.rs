@@ -17,8 +17,6 @@ pub mod fmu_state;
 pub mod instance;
 pub mod logger;
 pub mod model;
-#[cfg(feature = "package")]
-pub mod package;
 pub mod state_machine;
 pub mod types;
 pub mod variables;
@@ -27,6 +25,8 @@ pub mod variables;
 pub mod bench;
 #[cfg(feature = "loader")]
 pub mod conformance;
+#[cfg(feature = "loader")]
+pub mod cross_check;
 #[cfg(feature = "loader")]
 pub mod fuzz;
 #[cfg(feature = "loader")]

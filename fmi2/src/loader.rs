@@ -295,6 +295,36 @@ impl<'l> Slave<'l> {
         }
     }
 
+    /// `fmi2SetupExperiment` with an optional tolerance and stop time.
+    pub fn setup_experiment(
+        &self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        // SAFETY: live component.
+        status(unsafe {
+            (self.api.setup_experiment)(
+                self.component,
+                tolerance.is_some() as c_int,
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some() as c_int,
+                stop.unwrap_or(0.0),
+            )
+        })
+    }
+
+    pub fn enter_initialization_mode(&self) -> Status {
+        // SAFETY: live component.
+        status(unsafe { (self.api.enter_initialization_mode)(self.component) })
+    }
+
+    pub fn exit_initialization_mode(&self) -> Status {
+        // SAFETY: live component.
+        status(unsafe { (self.api.exit_initialization_mode)(self.component) })
+    }
+
     pub fn do_step(&self, time: f64, step: f64) -> Status {
         // SAFETY: live component.
         status(unsafe { (self.api.do_step)(self.component, time, step, 1) })

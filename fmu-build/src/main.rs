@@ -1,14 +1,24 @@
-//! `cargo run --release -p fmu-build [-- --out DIR]`: build both FMU binaries
-//! and package them as `.fmu` files in one folder.
+//! `cargo run --release -p fmu-build [-- --out DIR] [--platforms linux64,win64]`:
+//! build both FMU binaries and package them as `.fmu` files in one folder.
+//!
+//! Without `--platforms` the binaries are this machine's native build
+//! (`binaries/linux64`, linked against the local glibc): the quick build for
+//! day-to-day work. `--platforms` builds release binaries that load where
+//! users are: `linux64` for glibc >= 2.17 (cargo-zigbuild, zig as the
+//! linker) and `win64` (Debian's Rust with the standard library built from
+//! source, mingw-w64 as the linker); `scripts/setup-cross.sh` installs both.
 //!
 //! The packaged modelDescription.xml and documentation are the checked-in,
 //! generated files under `modelDescription/` (a test keeps them equal to the
-//! generator). Before writing an archive the packager loads the freshly built
-//! binary and instantiates it with the XML's GUID, so a stale description and
-//! a new binary can never be packaged together.
+//! generator). Before writing an archive the packager loads each freshly
+//! built binary it can run and instantiates it with the XML's GUID (linux64
+//! natively, win64 under Wine when present), so a stale description and a
+//! new binary can never be packaged together.
 
-use fmi2::loader::{Library, Slave};
-use fmi2::package::{write_fmu, FmuContents};
+mod guid_check;
+mod package;
+
+use package::{write_fmu, FmuContents};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
@@ -18,31 +28,91 @@ const FMUS: [(&str, &str); 2] = [
     ("fmu-controller", "AuvHeadingController"),
 ];
 
+/// The newest glibc symbol version a portable linux64 binary may need.
+const OLDEST_GLIBC: (u32, u32) = (2, 17);
+
+/// Where a binary is built for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Platform {
+    /// This machine's toolchain and C library (the quick build).
+    Native,
+    /// x86-64 Linux, glibc >= 2.17.
+    Linux64,
+    /// x86-64 Windows 10 or later.
+    Win64,
+}
+
+impl Platform {
+    fn parse(name: &str) -> Result<Platform, String> {
+        match name {
+            "linux64" => Ok(Platform::Linux64),
+            "win64" => Ok(Platform::Win64),
+            other => Err(format!("unknown platform {other} (known: linux64, win64)")),
+        }
+    }
+
+    /// The FMI 2.0 platform folder inside the archive.
+    fn folder(self) -> &'static str {
+        match self {
+            Platform::Native | Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
+        }
+    }
+
+    /// The file cargo writes for a cdylib package.
+    fn cargo_file(self, package: &str) -> String {
+        let stem = package.replace('-', "_");
+        match self {
+            Platform::Native | Platform::Linux64 => format!("lib{stem}.so"),
+            Platform::Win64 => format!("{stem}.dll"),
+        }
+    }
+
+    fn archive_path(self, id: &str) -> String {
+        let suffix = if self == Platform::Win64 { "dll" } else { "so" };
+        format!("binaries/{}/{id}.{suffix}", self.folder())
+    }
+}
+
 struct Options {
-    out: PathBuf,
+    out: Option<PathBuf>,
     profile: String,
     build: bool,
+    platforms: Vec<Platform>,
 }
 
 fn usage() -> &'static str {
-    "usage: fmu-build [--out DIR] [--debug] [--no-build]\n\
+    "usage: fmu-build [--out DIR] [--platforms linux64,win64] [--debug] [--no-build]\n\
      \n\
      Builds the cdylibs of fmu-plant and fmu-controller and writes\n\
-     DIR/AuvHeadingPlant.fmu and DIR/AuvHeadingController.fmu (default DIR: build/fmu).\n\
-     --debug     package the debug build instead of the release build\n\
-     --no-build  package the binaries already in target/ without running cargo"
+     DIR/AuvHeadingPlant.fmu and DIR/AuvHeadingController.fmu.\n\
+     --platforms LIST  portable release binaries for each platform of LIST\n\
+     \x20                 (linux64: glibc >= 2.17; win64: Windows 10 or later), copied\n\
+     \x20                 also to DIR/binaries/<platform>/ for the platform tests;\n\
+     \x20                 needs scripts/setup-cross.sh (default DIR: build/release)\n\
+     \x20                 without it: this machine's native build (default DIR: build/fmu)\n\
+     --debug           package the debug build instead of the release build\n\
+     --no-build        package the binaries already in target/ without running cargo"
 }
 
-fn parse_args(root: &Path) -> Result<Options, String> {
+fn parse_args() -> Result<Options, String> {
     let mut options = Options {
-        out: root.join("build/fmu"),
+        out: None,
         profile: "release".into(),
         build: true,
+        platforms: vec![Platform::Native],
     };
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
-            "--out" => options.out = args.next().ok_or("--out needs a directory")?.into(),
+            "--out" => options.out = Some(args.next().ok_or("--out needs a directory")?.into()),
+            "--platforms" => {
+                let list = args.next().ok_or("--platforms needs a list")?;
+                options.platforms = list
+                    .split(',')
+                    .map(Platform::parse)
+                    .collect::<Result<_, _>>()?;
+            }
             "--debug" => options.profile = "debug".into(),
             "--no-build" => options.build = false,
             "-h" | "--help" => return Err(usage().into()),
@@ -52,24 +122,82 @@ fn parse_args(root: &Path) -> Result<Options, String> {
     Ok(options)
 }
 
-fn build_binaries(root: &Path, profile: &str) -> Result<(), String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut command = Command::new(cargo);
-    command.current_dir(root).args(["build", "--lib"]);
-    for (package, _) in FMUS {
-        command.args(["-p", package]);
-    }
-    if profile == "release" {
-        command.arg("--release");
-    }
+/// Run a command to its end; an error names it.
+fn run_command(mut command: Command, what: &str) -> Result<(), String> {
     let status = command
         .status()
-        .map_err(|e| format!("cannot run cargo: {e}"))?;
+        .map_err(|e| format!("cannot run {what}: {e}"))?;
     if status.success() {
         Ok(())
     } else {
-        Err(format!("cargo build failed ({status})"))
+        Err(format!("{what} failed ({status})"))
     }
+}
+
+/// The target directory of one platform's build, and the cargo command
+/// building the FMU cdylibs into it.
+fn cargo_for(platform: Platform, root: &Path, target_root: &Path) -> (PathBuf, Command) {
+    let env_or = |name: &str, default: &str| std::env::var(name).unwrap_or_else(|_| default.into());
+    let host_cargo = env_or("CARGO", "cargo");
+    let (dir, mut command) = match platform {
+        Platform::Native => {
+            let mut command = Command::new(host_cargo);
+            command.args(["build"]);
+            (target_root.to_path_buf(), command)
+        }
+        Platform::Linux64 => {
+            // Separate target directories: each platform's toolchain keeps
+            // its own fingerprints and none rebuilds another's.
+            let dir = target_root.join("linux64-glibc2.17");
+            let mut command = Command::new(env_or("CARGO_ZIGBUILD", "cargo-zigbuild"));
+            command
+                .args(["zigbuild", "--target", "x86_64-unknown-linux-gnu.2.17"])
+                .env("CARGO_TARGET_DIR", &dir);
+            (dir.join("x86_64-unknown-linux-gnu"), command)
+        }
+        Platform::Win64 => {
+            // Debian's Rust ships the standard library's sources but no
+            // prebuilt Windows std: build it with the FMUs (-Zbuild-std,
+            // allowed on a stable compiler by RUSTC_BOOTSTRAP).
+            let dir = target_root.join("win64");
+            let mut command = Command::new(env_or("WIN64_CARGO", "/usr/bin/cargo"));
+            command
+                .args(["build", "--target", "x86_64-pc-windows-gnu"])
+                .args(["-Zbuild-std=std,panic_unwind"])
+                .env("RUSTC", env_or("WIN64_RUSTC", "/usr/bin/rustc"))
+                .env("RUSTC_BOOTSTRAP", "1")
+                .env(
+                    "CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER",
+                    "x86_64-w64-mingw32-gcc",
+                )
+                .env("CARGO_TARGET_DIR", &dir);
+            (dir.join("x86_64-pc-windows-gnu"), command)
+        }
+    };
+    command.current_dir(root);
+    (dir, command)
+}
+
+/// Build the FMU cdylibs for `platform`; returns the folder holding them.
+fn build_binaries(
+    platform: Platform,
+    root: &Path,
+    target_root: &Path,
+    profile: &str,
+    build: bool,
+) -> Result<PathBuf, String> {
+    let (dir, mut command) = cargo_for(platform, root, target_root);
+    if build {
+        command.arg("--lib");
+        for (package, _) in FMUS {
+            command.args(["-p", package]);
+        }
+        if profile == "release" {
+            command.arg("--release");
+        }
+        run_command(command, &format!("cargo build for {}", platform.folder()))?;
+    }
+    Ok(dir.join(profile))
 }
 
 /// The `guid` attribute of a modelDescription.xml.
@@ -79,56 +207,168 @@ fn guid_of(xml: &str) -> Option<&str> {
     Some(&xml[start..start + len])
 }
 
+/// The newest `GLIBC_x.y` symbol version a shared object needs (objdump -T).
+fn newest_glibc_version(binary: &Path) -> Result<Option<(u32, u32)>, String> {
+    let output = Command::new("objdump")
+        .arg("-T")
+        .arg(binary)
+        .output()
+        .map_err(|e| format!("cannot run objdump: {e}"))?;
+    if !output.status.success() {
+        return Err(format!("objdump -T {} failed", binary.display()));
+    }
+    let text = String::from_utf8_lossy(&output.stdout);
+    Ok(text
+        .split(|c: char| c.is_whitespace() || c == '(' || c == ')')
+        .filter_map(|word| word.strip_prefix("GLIBC_"))
+        .filter_map(|version| {
+            let mut parts = version.split('.').map(|p| p.parse::<u32>().ok());
+            Some((parts.next()??, parts.next().flatten().unwrap_or(0)))
+        })
+        .max())
+}
+
+/// The Windows probe that instantiates a DLL with a GUID under Wine.
+fn build_win64_probe(root: &Path, target_root: &Path) -> Result<PathBuf, String> {
+    let (dir, mut command) = cargo_for(Platform::Win64, root, target_root);
+    command.args(["--release", "-p", "fmu-build", "--bin", "fmu-probe"]);
+    run_command(command, "cargo build of the win64 probe")?;
+    Ok(dir.join("release/fmu-probe.exe"))
+}
+
+fn wine_available() -> bool {
+    Command::new("wine")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// Instantiate a win64 DLL with `guid` under Wine (tools/wine/run.sh).
+fn check_guid_under_wine(
+    root: &Path,
+    probe: &Path,
+    binary: &Path,
+    guid: &str,
+) -> Result<(), String> {
+    let output = Command::new(root.join("tools/wine/run.sh"))
+        .arg(probe)
+        .arg(binary)
+        .arg(guid)
+        .output()
+        .map_err(|e| format!("cannot run tools/wine/run.sh: {e}"))?;
+    if output.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}{}",
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr)
+        ))
+    }
+}
+
+/// Checks of one freshly built binary before it is packaged.
+fn check_binary(
+    platform: Platform,
+    root: &Path,
+    probe: Option<&Path>,
+    binary: &Path,
+    guid: &str,
+) -> Result<(), String> {
+    if platform == Platform::Linux64 {
+        match newest_glibc_version(binary)? {
+            Some(v) if v > OLDEST_GLIBC => {
+                return Err(format!(
+                    "{} needs GLIBC_{}.{}, newer than {}.{}",
+                    binary.display(),
+                    v.0,
+                    v.1,
+                    OLDEST_GLIBC.0,
+                    OLDEST_GLIBC.1
+                ))
+            }
+            _ => {}
+        }
+    }
+    let checked = match (platform, probe) {
+        (Platform::Win64, Some(probe)) => check_guid_under_wine(root, probe, binary, guid),
+        (Platform::Win64, None) => {
+            println!(
+                "win64: {} not instantiated (no wine here)",
+                binary.display()
+            );
+            Ok(())
+        }
+        _ => guid_check::instantiate_with(binary, guid),
+    };
+    checked.map_err(|reasons| {
+        format!(
+            "{} refuses the GUID {guid}: {reasons}\n\
+             regenerate the description with `UPDATE_MODEL_DESCRIPTION=1 cargo test --release --lib`",
+            binary.display()
+        )
+    })
+}
+
+struct Built {
+    platform: Platform,
+    dir: PathBuf,
+}
+
 fn package(
     root: &Path,
-    target: &Path,
     out: &Path,
-    package: &str,
-    id: &str,
-) -> Result<PathBuf, String> {
+    built: &[Built],
+    probe: Option<&Path>,
+    stage: bool,
+    (package, id): (&str, &str),
+) -> Result<(PathBuf, String), String> {
     let read = |path: PathBuf| std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()));
-    let binary_path = target.join(format!("lib{}.so", package.replace('-', "_")));
-    let binary = read(binary_path.clone())?;
     let xml = String::from_utf8(read(root.join(format!("modelDescription/{id}.xml")))?)
         .map_err(|e| format!("{id}.xml: {e}"))?;
     let html = String::from_utf8(read(root.join(format!("modelDescription/{id}.html")))?)
         .map_err(|e| format!("{id}.html: {e}"))?;
-    let guid = guid_of(&xml).ok_or_else(|| format!("{id}.xml has no guid attribute"))?;
+    let guid = guid_of(&xml)
+        .ok_or_else(|| format!("{id}.xml has no guid attribute"))?
+        .to_string();
 
-    let library = Library::load(&binary_path)?;
-    match Slave::instantiate(&library, "fmu-build-check", guid, false) {
-        Ok(slave) => drop(slave),
-        Err(log) => {
-            let reasons: Vec<String> = log.into_iter().map(|r| r.message).collect();
-            return Err(format!(
-                "{} refuses the GUID of modelDescription/{id}.xml: {}\n\
-                 regenerate with `UPDATE_MODEL_DESCRIPTION=1 cargo test -p {package}`",
-                binary_path.display(),
-                reasons.join("; ")
-            ));
+    let mut binaries = Vec::new();
+    for b in built {
+        let binary = b.dir.join(b.platform.cargo_file(package));
+        check_binary(b.platform, root, probe, &binary, &guid)?;
+        let bytes = read(binary.clone())?;
+        if stage {
+            // The platform tests load exactly these bytes: a later test build
+            // may overwrite target/ with differently featured libraries.
+            let staged = out.join("binaries").join(b.platform.folder());
+            std::fs::create_dir_all(&staged).map_err(|e| format!("{}: {e}", staged.display()))?;
+            let copy = staged.join(b.platform.cargo_file(package));
+            std::fs::write(&copy, &bytes).map_err(|e| format!("{}: {e}", copy.display()))?;
         }
+        binaries.push((b.platform.archive_path(id), bytes));
     }
 
     let path = out.join(format!("{id}.fmu"));
     write_fmu(
         &path,
         &FmuContents {
-            model_identifier: id,
             model_description: &xml,
             documentation_html: &html,
-            linux64_binary: &binary,
+            binaries: &binaries,
         },
     )
     .map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
+    Ok((path, guid))
 }
 
-fn write_index(out: &Path, written: &[(String, String)]) -> Result<(), String> {
-    let mut text = String::from(
+fn write_index(out: &Path, written: &[(String, String)], folders: &[&str]) -> Result<(), String> {
+    let binaries: Vec<String> = folders.iter().map(|f| format!("`binaries/{f}/`")).collect();
+    let mut text = format!(
         "# FMUs\n\nFMI 2.0 co-simulation FMUs built by `cargo run --release -p fmu-build`.\n\
-         Each archive holds `modelDescription.xml`, `binaries/linux64/<modelIdentifier>.so`\n\
+         Each archive holds `modelDescription.xml`, the binaries under {}\n\
          and `documentation/index.html` (every variable with unit, default and meaning).\n\n\
          | FMU | GUID |\n|---|---|\n",
+        binaries.join(" and ")
     );
     for (file, guid) in written {
         text.push_str(&format!("| `{file}` | `{guid}` |\n"));
@@ -147,25 +387,43 @@ fn run() -> Result<(), String> {
         .parent()
         .expect("fmu-build lives in the workspace")
         .to_path_buf();
-    let options = parse_args(&root)?;
-    if options.build {
-        build_binaries(&root, &options.profile)?;
-    }
-    let target = std::env::var_os("CARGO_TARGET_DIR")
+    let options = parse_args()?;
+    let portable = options.platforms != [Platform::Native];
+    let out = options.out.clone().unwrap_or_else(|| {
+        root.join(if portable {
+            "build/release"
+        } else {
+            "build/fmu"
+        })
+    });
+    let target_root = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target"))
-        .join(&options.profile);
-    std::fs::create_dir_all(&options.out).map_err(|e| format!("{}: {e}", options.out.display()))?;
-    let mut written = Vec::new();
-    for (package_name, id) in FMUS {
-        let path = package(&root, &target, &options.out, package_name, id)?;
-        let xml = std::fs::read_to_string(root.join(format!("modelDescription/{id}.xml")))
-            .map_err(|e| e.to_string())?;
-        let guid = guid_of(&xml).unwrap_or("?").to_string();
-        println!("wrote {} (GUID {guid})", path.display());
-        written.push((format!("{id}.fmu"), guid));
+        .unwrap_or_else(|| root.join("target"));
+    let mut built = Vec::new();
+    for &platform in &options.platforms {
+        let dir = build_binaries(
+            platform,
+            &root,
+            &target_root,
+            &options.profile,
+            options.build,
+        )?;
+        built.push(Built { platform, dir });
     }
-    write_index(&options.out, &written)
+    let probe = if options.platforms.contains(&Platform::Win64) && wine_available() {
+        Some(build_win64_probe(&root, &target_root)?)
+    } else {
+        None
+    };
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut written = Vec::new();
+    for fmu in FMUS {
+        let (path, guid) = package(&root, &out, &built, probe.as_deref(), portable, fmu)?;
+        println!("wrote {} (GUID {guid})", path.display());
+        written.push((format!("{}.fmu", fmu.1), guid));
+    }
+    let folders: Vec<&str> = options.platforms.iter().map(|p| p.folder()).collect();
+    write_index(&out, &written, &folders)
 }
 
 fn main() -> ExitCode {

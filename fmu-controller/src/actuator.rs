@@ -29,7 +29,7 @@ impl ActuatorModel {
     #[inline]
     pub fn advance(&self, applied: f64, command: f64, h: f64) -> f64 {
         let target = command.clamp(-self.limit, self.limit);
-        let lagged = target + (applied - target) * (-h / self.time_constant).exp();
+        let lagged = target + (applied - target) * libm::exp(-h / self.time_constant);
         let max_change = self.rate_limit * h;
         applied + (lagged - applied).clamp(-max_change, max_change)
     }

@@ -43,8 +43,8 @@ impl AdrcParams {
         AdrcParams {
             td_acceleration: 0.27,
             nlsef: Nlsef {
-                k1: wc * wc * epsilon.powf(1.0 - alpha1) / b0,
-                k2: 2.0 * wc * epsilon.powf(1.0 - alpha2) / b0,
+                k1: wc * wc * libm::pow(epsilon, 1.0 - alpha1) / b0,
+                k2: 2.0 * wc * libm::pow(epsilon, 1.0 - alpha2) / b0,
                 alpha1,
                 alpha2,
                 epsilon,

@@ -122,7 +122,7 @@ impl Default for ControllerParams {
         let b0 = DEFAULT_B0;
         // J as a mean square (deg^2) with a 2 s memory: beta = 1 - e^-tau.
         let tau: f64 = 0.005;
-        let weight = 1.0 - (-tau).exp();
+        let weight = 1.0 - libm::exp(-tau);
         let eso = EsoSettings::default();
         let adrc = AdrcParams::defaults(b0);
         let foadrc = FoadrcParams::defaults(b0);

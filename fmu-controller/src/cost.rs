@@ -41,8 +41,8 @@ impl CostWindow {
             squares: vec![0.0; length],
             next: 0,
             sum: 0.0,
-            decay: (-weights.tau).exp(),
-            decay_window: (-weights.tau * length as f64).exp(),
+            decay: libm::exp(-weights.tau),
+            decay_window: libm::exp(-weights.tau * length as f64),
             weights,
             last_square: 0.0,
             since_refresh: 0,
@@ -85,7 +85,7 @@ impl CostWindow {
         (1..l)
             .map(|age| {
                 let slot = (self.next + l - age) % l;
-                (-self.weights.tau * age as f64).exp() * self.squares[slot]
+                libm::exp(-self.weights.tau * age as f64) * self.squares[slot]
             })
             .sum()
     }
@@ -125,7 +125,7 @@ mod tests {
         let mut window = 0.0;
         let start = (t + 1).saturating_sub(l);
         for (j, e) in errors.iter().enumerate().take(t).skip(start) {
-            window += (-w.tau * (t - j) as f64).exp() * e * e;
+            window += libm::exp(-w.tau * (t - j) as f64) * e * e;
         }
         w.alpha * errors[t] * errors[t] + w.beta * window
     }

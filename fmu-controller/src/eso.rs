@@ -13,9 +13,9 @@
 #[inline]
 pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
     if e.abs() <= delta {
-        e / delta.powf(1.0 - alpha)
+        e / libm::pow(delta, 1.0 - alpha)
     } else {
-        e.abs().powf(alpha) * e.signum()
+        libm::pow(e.abs(), alpha) * e.signum()
     }
 }
 
@@ -116,7 +116,8 @@ mod tests {
 
     #[test]
     fn linear_eso_converges_on_a_double_integrator_with_constant_disturbance() {
-        let (eso, y, ydot, d) = converge(EsoGains::Linear { bandwidth: 4.0 }, |t| (0.5 * t).sin());
+        let (eso, y, ydot, d) =
+            converge(EsoGains::Linear { bandwidth: 4.0 }, |t| libm::sin(0.5 * t));
         assert!((eso.z3 - d).abs() < 1e-3, "{eso:?}");
         assert!((eso.z2 - ydot).abs() < 1e-3 * ydot.abs().max(1.0));
         assert!((eso.z1 - y).abs() < 1e-3 * y.abs().max(1.0));

@@ -154,7 +154,7 @@ impl GrunwaldLetnikov {
             weights_rev,
             buf: vec![0.0; 2 * l],
             head: l - 1,
-            scale: h.powf(-order),
+            scale: libm::pow(h, -order),
         }
     }
 
@@ -283,8 +283,8 @@ impl Oustaloup {
             .map(|k| {
                 let k = k as f64;
                 let nn = 2.0 * n as f64;
-                let z = w_low * ratio.powf((2.0 * k - 1.0 - order) / nn);
-                let p = w_low * ratio.powf((2.0 * k - 1.0 + order) / nn);
+                let z = w_low * libm::pow(ratio, (2.0 * k - 1.0 - order) / nn);
+                let p = w_low * libm::pow(ratio, (2.0 * k - 1.0 + order) / nn);
                 // (s + z)/(s + p), s = c (1 - q)/(1 + q), q = z^-1:
                 // ((c + z) + (z - c) q) / ((c + p) + (p - c) q).
                 let d = c + p;
@@ -293,7 +293,7 @@ impl Oustaloup {
             .collect();
         Oustaloup {
             order,
-            gain: w_high.powf(order),
+            gain: libm::pow(w_high, order),
             coeffs,
             state: vec![0.0; n],
         }
@@ -520,15 +520,15 @@ mod tests {
                     } else {
                         2.0
                     };
-                    ac += wgt * (u * u).cos();
-                    as_ += wgt * (u * u).sin();
+                    ac += wgt * libm::cos(u * u);
+                    as_ += wgt * libm::sin(u * u);
                 }
                 fc += ac * ds / 3.0;
                 fs += as_ * ds / 3.0;
             }
             s_prev = s;
-            d.push(k2 * (t.cos() * fc + t.sin() * fs));
-            i.push(k2 * (t.sin() * fc - t.cos() * fs));
+            d.push(k2 * (libm::cos(t) * fc + libm::sin(t) * fs));
+            i.push(k2 * (libm::sin(t) * fc - libm::cos(t) * fs));
         }
         (d, i)
     }
@@ -547,11 +547,11 @@ mod tests {
         let mut next_check = N_START;
         for (k, &ex) in exact.iter().enumerate().take(N_END + 1) {
             let t = k as f64 * H;
-            let y = update(t.sin());
+            let y = update(libm::sin(t));
             if k == next_check {
                 next_check += stride;
                 e_exact = e_exact.max((y - ex).abs());
-                e_ss = e_ss.max((y - (t + a * FRAC_PI_2).sin()).abs());
+                e_ss = e_ss.max((y - libm::sin(t + a * FRAC_PI_2)).abs());
             }
         }
         (e_exact, e_ss)
@@ -592,7 +592,7 @@ mod tests {
         let mut op = GrunwaldLetnikov::new(1.0, 17, H);
         let mut prev = 0.0;
         for k in 0..200 {
-            let x = (0.37 * k as f64).sin() + 0.01 * k as f64;
+            let x = libm::sin(0.37 * k as f64) + 0.01 * k as f64;
             let y = op.update(x);
             let expect = (x - prev) / H;
             assert!(
@@ -609,7 +609,7 @@ mod tests {
         let mut op = GrunwaldLetnikov::new(-1.0, n, H);
         let mut sum = 0.0;
         for k in 0..n {
-            let x = (0.37 * k as f64).cos() + 0.5;
+            let x = libm::cos(0.37 * k as f64) + 0.5;
             sum += x;
             let y = op.update(x);
             assert!(
@@ -631,7 +631,7 @@ mod tests {
         let mut gl = GrunwaldLetnikov::new(0.0, 8, H);
         let mut ou = Oustaloup::with_default_band(0.0, H);
         for k in 0..50 {
-            let x = (k as f64).sin();
+            let x = libm::sin(k as f64);
             assert_eq!(gl.update(x), x);
             assert!((ou.update(x) - x).abs() < 1e-12);
         }
@@ -731,7 +731,7 @@ mod tests {
 
     #[test]
     fn fractional_state_round_trip_is_bit_identical() {
-        let input = |k: usize| (0.013 * k as f64).sin() + 0.3 * (0.71 * k as f64).cos();
+        let input = |k: usize| libm::sin(0.013 * k as f64) + 0.3 * libm::cos(0.71 * k as f64);
         for method in [
             FractionalMethod::GrunwaldLetnikov,
             FractionalMethod::Oustaloup,

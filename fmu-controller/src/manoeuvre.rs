@@ -60,7 +60,7 @@ impl ManoeuvreDetector {
     /// At rest with heading error `error_deg` (deg), sample period `h`.
     pub fn new(p: &ManoeuvreParams, error_deg: f64, h: f64) -> ManoeuvreDetector {
         ManoeuvreDetector {
-            blend: 1.0 - (-h / p.filter_time).exp(),
+            blend: 1.0 - libm::exp(-h / p.filter_time),
             error: LowPass2 {
                 stages: [error_deg; 2],
             },
@@ -92,7 +92,7 @@ mod tests {
         let mut held = true;
         for k in 0..60_000 {
             let t = k as f64 * h;
-            let holding = d.holding(&p, 5.0 * (0.8 * t).sin(), 4.0 * (0.8 * t).cos());
+            let holding = d.holding(&p, 5.0 * libm::sin(0.8 * t), 4.0 * libm::cos(0.8 * t));
             held &= holding || t < 30.0;
         }
         assert!(held);

@@ -36,7 +36,7 @@ mod tests {
             alpha2: 1.5,
             epsilon: 0.1,
         };
-        let expected = 2.0 * 4f64.powf(0.75) - 3.0 * 9f64.powf(1.5);
+        let expected = 2.0 * libm::pow(4f64, 0.75) - 3.0 * libm::pow(9f64, 1.5);
         assert!((n.feedback(4.0, -9.0) - expected).abs() < 1e-12);
         assert_eq!(n.feedback(0.0, 0.0), 0.0);
     }

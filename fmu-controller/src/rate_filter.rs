@@ -15,7 +15,7 @@ pub struct RateFilter {
 /// e^(M t) for a 3x3 matrix by scaling and squaring with a Taylor series.
 fn expm3(m: [[f64; 3]; 3], t: f64) -> [[f64; 3]; 3] {
     let norm = m.iter().flatten().map(|x| x.abs()).sum::<f64>() * t.abs();
-    let squarings = norm.max(1.0).log2().ceil() as i32 + 4;
+    let squarings = libm::log2(norm.max(1.0)).ceil() as i32 + 4;
     let scale = t / 2f64.powi(squarings);
     let a = m.map(|row| row.map(|x| x * scale));
     let mul = |x: &[[f64; 3]; 3], y: &[[f64; 3]; 3]| {

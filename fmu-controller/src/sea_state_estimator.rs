@@ -101,12 +101,12 @@ struct BandPass {
 impl BandPass {
     fn new(center: f64, quality: f64, h: f64) -> BandPass {
         let w = center * h;
-        let alpha = w.sin() / (2.0 * quality);
+        let alpha = libm::sin(w) / (2.0 * quality);
         let a0 = 1.0 + alpha;
         BandPass {
             b0: alpha / a0,
             b2: -alpha / a0,
-            a1: -2.0 * w.cos() / a0,
+            a1: -2.0 * libm::cos(w) / a0,
             a2: (1.0 - alpha) / a0,
             x: [0.0; 2],
             y: [0.0; 2],
@@ -146,7 +146,7 @@ impl SeaStateEstimator {
         SeaStateEstimator {
             band_pass: BandPass::new(p.band_center, p.band_quality, h),
             mean_square: 0.0,
-            blend: 1.0 - (-h / p.averaging_time).exp(),
+            blend: 1.0 - libm::exp(-h / p.averaging_time),
             samples: 0.0,
             hs: 0.0,
             code: 0,
@@ -317,7 +317,7 @@ mod tests {
         let mut peak: f64 = 0.0;
         for k in 0..200_000 {
             let t = k as f64 * h;
-            let y = bp.update(1.0 + (0.8 * t).sin());
+            let y = bp.update(1.0 + libm::sin(0.8 * t));
             if t > 1000.0 {
                 peak = peak.max(y.abs());
             }

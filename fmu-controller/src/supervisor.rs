@@ -135,7 +135,7 @@ impl Supervisor {
             output,
         } = *seen;
         self.since_switch = (self.since_switch + h).min(f64::MAX / 2.0);
-        self.offset *= (-h / p.transfer_time).exp();
+        self.offset *= libm::exp(-h / p.transfer_time);
         let biased = Self::biased_costs(p, &costs, code);
         let mut best = 0;
         for i in 1..3 {

@@ -24,7 +24,7 @@ fn do_step_does_not_allocate() {
             assert_eq!(c.set_real(&[reference], &[0.14]), Status::Ok);
         },
         |c, k| {
-            let psi = 0.1 * (k as f64 * 0.01).sin();
+            let psi = 0.1 * libm::sin(k as f64 * 0.01);
             let mut values = [0.0; 3];
             assert_eq!(c.set_real(&[heading], &[psi]), Status::Ok);
             assert_eq!(c.do_step(k as f64 * 0.01, 0.01), Status::Ok);

@@ -46,9 +46,9 @@ pub struct CurrentStep {
 
 impl CurrentStep {
     pub fn new(settings: &CurrentSettings, dt: f64) -> CurrentStep {
-        let decay = (-dt / settings.time_constant).exp();
+        let decay = libm::exp(-dt / settings.time_constant);
         CurrentStep {
-            blend: 1.0 - (-dt / settings.transition_time).exp(),
+            blend: 1.0 - libm::exp(-dt / settings.transition_time),
             decay,
             innovation: (1.0 - decay * decay).sqrt(),
             sqrt_dt: dt.sqrt(),
@@ -119,7 +119,7 @@ impl Current {
     /// Current velocity in the body frame (u_c, v_c) for heading `psi`, m/s.
     #[inline]
     pub fn body_velocity(&self, psi: f64) -> (f64, f64) {
-        let (s, c) = (self.direction - psi).sin_cos();
+        let (s, c) = libm::sincos(self.direction - psi);
         let speed = self.speed();
         (speed * c, speed * s)
     }

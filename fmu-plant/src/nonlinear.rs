@@ -531,7 +531,7 @@ pub fn constrain_surge(
 /// (Eq. 1 with theta = phi = 0).
 #[inline]
 pub fn position_rates(psi: f64, s: &HorizontalState) -> (f64, f64) {
-    let (sin_psi, cos_psi) = psi.sin_cos();
+    let (sin_psi, cos_psi) = libm::sincos(psi);
     position_rates_trig(sin_psi, cos_psi, s)
 }
 
@@ -572,7 +572,7 @@ mod tests {
 
     /// Earth-frame current (north, east) in the body frame at heading psi.
     fn body_current(current_ned: (f64, f64), psi: f64) -> (f64, f64) {
-        let (sin_psi, cos_psi) = psi.sin_cos();
+        let (sin_psi, cos_psi) = libm::sincos(psi);
         (
             current_ned.0 * cos_psi + current_ned.1 * sin_psi,
             -current_ned.0 * sin_psi + current_ned.1 * cos_psi,
@@ -955,7 +955,7 @@ mod tests {
             }
             let s = x.s;
             let d = derivatives(&hull, &nl, &s, delta, (0.0, 0.0), &Forces::default());
-            let radius = s.u.hypot(s.v) / s.r;
+            let radius = libm::hypot(s.u, s.v) / s.r;
             eprintln!(
                 "{:?}: 25 deg: r = {:.4} rad/s ({:.2} deg/s), linear K delta = {:.4}, u = {:.3}, v = {:.3}, drift {:.1} deg, radius {:.2} m, u_min {:.3}",
                 nl.surge_mode,
@@ -964,7 +964,7 @@ mod tests {
                 hull.nomoto().gain * delta,
                 s.u,
                 s.v,
-                (-s.v).atan2(s.u).to_degrees(),
+                libm::atan2(-s.v, s.u).to_degrees(),
                 radius,
                 u_min
             );
@@ -976,7 +976,7 @@ mod tests {
             );
             // A steady circle: the position stays within the turning circle around its centre.
             assert!(
-                x.north.hypot(x.east) < 2.5 * radius,
+                libm::hypot(x.north, x.east) < 2.5 * radius,
                 "{} {}",
                 x.north,
                 x.east
@@ -1013,7 +1013,7 @@ mod tests {
             assert!((u_r - hull.speed).abs() < 1e-6, "u_r = {u_r}");
             // Over the ground: the speed U along the heading plus the current.
             let (n_dot, e_dot) = position_rates(x.psi, &x.s);
-            let (sin_psi, cos_psi) = x.psi.sin_cos();
+            let (sin_psi, cos_psi) = libm::sincos(x.psi);
             assert!((n_dot - hull.speed * cos_psi - current_ned.0).abs() < 1e-6);
             assert!((e_dot - hull.speed * sin_psi - current_ned.1).abs() < 1e-6);
             // u_dot = r v_c kept u = U + u_c while the body turned in the current.

@@ -198,7 +198,7 @@ impl EnvironmentSample {
     /// Current velocity in the body frame (u_c, v_c) for heading `psi`, m/s.
     #[inline]
     pub fn current_body_velocity(&self, psi: f64) -> (f64, f64) {
-        let (s, c) = (self.current_direction - psi).sin_cos();
+        let (s, c) = libm::sincos(self.current_direction - psi);
         (self.current_speed * c, self.current_speed * s)
     }
 
@@ -275,7 +275,7 @@ impl TrigCache {
 impl Trig {
     #[inline]
     fn new(angle: f64) -> Trig {
-        let (sin, cos) = angle.sin_cos();
+        let (sin, cos) = libm::sincos(angle);
         Trig { angle, sin, cos }
     }
 
@@ -286,7 +286,7 @@ impl Trig {
     fn at(&self, angle: f64) -> (f64, f64) {
         let d = angle - self.angle;
         if d.abs() >= SMALL_ANGLE {
-            return angle.sin_cos();
+            return libm::sincos(angle);
         }
         // Horner in d^2 with the reciprocal factorials (multiplications only).
         const S: [f64; 4] = [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0];

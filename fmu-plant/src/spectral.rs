@@ -233,7 +233,7 @@ impl SpectralSettings {
 /// NORSOK peak period for significant wave height `hs` (DESIGN §4):
 /// `Tp = 4.883 + 2.68 Hs^0.54`, s.
 pub fn peak_period_norsok(hs: f64) -> f64 {
-    4.883 + 2.68 * hs.max(0.0).powf(0.54)
+    4.883 + 2.68 * libm::pow(hs.max(0.0), 0.54)
 }
 
 /// One-sided wave spectrum `S(omega)`, m^2 s/rad, for significant wave height
@@ -248,14 +248,14 @@ pub fn spectral_density(kind: &SpectrumKind, hs: f64, tp: f64, omega: f64) -> f6
     let ratio = wp / omega;
     let r4 = ratio * ratio * ratio * ratio;
     // (5/16) Hs^2 wp^4 w^-5 exp(-5/4 (wp/w)^4), written with wp/w to stay finite.
-    let pm = 5.0 / 16.0 * hs * hs * r4 / omega * (-1.25 * r4).exp();
+    let pm = 5.0 / 16.0 * hs * hs * r4 / omega * libm::exp(-1.25 * r4);
     match *kind {
         SpectrumKind::ModifiedPiersonMoskowitz => pm,
         SpectrumKind::Jonswap { gamma } => {
             let sigma = if omega <= wp { 0.07 } else { 0.09 };
             let x = (omega - wp) / (sigma * wp);
-            let normalisation = 1.0 - 0.287 * gamma.ln();
-            normalisation * pm * gamma.powf((-0.5 * x * x).exp())
+            let normalisation = 1.0 - 0.287 * libm::log(gamma);
+            normalisation * pm * libm::pow(gamma, libm::exp(-0.5 * x * x))
         }
     }
 }
@@ -266,7 +266,7 @@ fn sway_length_factor(q: f64) -> f64 {
         let q2 = q * q;
         1.0 - q2 / 6.0 + q2 * q2 / 120.0
     } else {
-        q.sin() / q
+        libm::sin(q) / q
     }
 }
 
@@ -276,7 +276,7 @@ fn yaw_length_factor(q: f64) -> f64 {
         let q2 = q * q;
         1.0 - q2 / 10.0 + q2 * q2 / 280.0
     } else {
-        let (s, c) = q.sin_cos();
+        let (s, c) = libm::sincos(q);
         3.0 * (s - q * c) / (q * q * q)
     }
 }
@@ -503,7 +503,7 @@ impl SpectralSea {
         } else {
             let tau = self.settings.transition_time;
             let decay = if tau > 0.0 {
-                (-step.max(0.0) / tau).exp()
+                libm::exp(-step.max(0.0) / tau)
             } else {
                 0.0
             };
@@ -638,14 +638,14 @@ impl SpectralSea {
     /// Encounter frequencies and load gains per metre of amplitude from the
     /// frequencies, settings and hull (module documentation for the formulas).
     fn refresh_derived(&mut self) {
-        let (sin_b, cos_b) = self.settings.direction.sin_cos();
+        let (sin_b, cos_b) = libm::sincos(self.settings.direction);
         let mv = self.sway_inertia;
         let length = self.length;
         let depth = self.settings.depth;
         for i in 0..self.frequency.len() {
             let w = self.frequency[i];
             let k = w * w / GRAVITY;
-            let attenuation = (-k * depth).exp();
+            let attenuation = libm::exp(-k * depth);
             let (f_y, f_n) = if self.settings.length_correction {
                 let q = 0.5 * k * length * cos_b;
                 (sway_length_factor(q), yaw_length_factor(q))
@@ -673,12 +673,12 @@ impl SpectralSea {
     fn set_step(&mut self, dt: f64) {
         self.rotator_dt = dt;
         for (p, &we) in self.phasors.iter_mut().zip(&self.encounter) {
-            let (s, c) = (we * dt).sin_cos();
+            let (s, c) = libm::sincos(we * dt);
             p.rot_re = c;
             p.rot_im = s;
         }
         let tau = self.settings.transition_time;
-        self.decay = if tau > 0.0 { (-dt / tau).exp() } else { 0.0 };
+        self.decay = if tau > 0.0 { libm::exp(-dt / tau) } else { 0.0 };
     }
 
     /// Per-component load coefficients from the amplitudes in force.
@@ -714,7 +714,7 @@ impl SpectralSea {
             .zip(&self.encounter)
             .zip(&self.phase)
         {
-            let (s, c) = (we * t + phi).sin_cos();
+            let (s, c) = libm::sincos(we * t + phi);
             p.re = c;
             p.im = s;
         }
@@ -781,7 +781,7 @@ mod tests {
         let mut out = WaveLoad::default();
         for i in 0..sea.components() {
             let a = amplitude(sea.target[i], sea.offset[i], sea.weight);
-            let (s, c) = (sea.encounter[i] * t + sea.phase[i]).sin_cos();
+            let (s, c) = libm::sincos(sea.encounter[i] * t + sea.phase[i]);
             out.elevation += a * sea.gain_elevation[i] * c;
             out.sway_force += a * sea.gain_sway[i] * s;
             out.yaw_moment += a * sea.gain_yaw[i] * c;
@@ -902,7 +902,7 @@ mod tests {
             let h = 5.0 * dt;
             let segment = 1200;
             let hann: Vec<f64> = (0..segment)
-                .map(|j| 0.5 - 0.5 * (TAU * j as f64 / segment as f64).cos())
+                .map(|j| 0.5 - 0.5 * libm::cos(TAU * j as f64 / segment as f64))
                 .collect();
             let starts: Vec<usize> = (0..=decimated.len() - segment)
                 .step_by(segment / 2)
@@ -910,7 +910,7 @@ mod tests {
             let (mut peak_w, mut peak_p) = (0.0, 0.0);
             for j in 0..=1400 {
                 let w = 0.2 + j as f64 * 0.002;
-                let (rs, rc) = (-w * h).sin_cos();
+                let (rs, rc) = libm::sincos(-w * h);
                 let mut p = 0.0;
                 for &start in &starts {
                     let (mut zr, mut zi) = (1.0, 0.0);
@@ -950,7 +950,7 @@ mod tests {
                 let r: f64 = a2
                     .iter()
                     .zip(sea.frequencies())
-                    .map(|(a, w)| a * (w * tau).cos())
+                    .map(|(a, w)| a * libm::cos(w * tau))
                     .sum();
                 worst = worst.max(r / total);
             }
@@ -1192,8 +1192,8 @@ mod tests {
             sea.frequency[0] = w;
             sea.refresh_derived();
             let k = w * w / GRAVITY;
-            let att = (-k * depth).exp();
-            assert!((sea.encounter[0] - (w - k * hull.speed * beta.cos())).abs() < 1e-12);
+            let att = libm::exp(-k * depth);
+            assert!((sea.encounter[0] - (w - k * hull.speed * libm::cos(beta))).abs() < 1e-12);
             // a_y(x) = -w^2 e^{-kz} sin b sin(theta0 - k x cos b), theta0 = pi/3.
             let theta0 = std::f64::consts::FRAC_PI_3;
             let strips = 20_000;
@@ -1201,12 +1201,13 @@ mod tests {
             let (mut y, mut n) = (0.0, 0.0);
             for s in 0..strips {
                 let x = -l / 2.0 + (s as f64 + 0.5) * dx;
-                let ay = -w * w * att * beta.sin() * (theta0 - k * x * beta.cos()).sin();
+                let ay =
+                    -w * w * att * libm::sin(beta) * libm::sin(theta0 - k * x * libm::cos(beta));
                 y += mv / l * ay * dx;
                 n += mv / l * x * ay * dx;
             }
-            let y_model = sea.gain_sway[0] * theta0.sin();
-            let n_model = sea.gain_yaw[0] * theta0.cos();
+            let y_model = sea.gain_sway[0] * libm::sin(theta0);
+            let n_model = sea.gain_yaw[0] * libm::cos(theta0);
             assert!(
                 (y - y_model).abs() < 1e-6 * y.abs().max(1.0),
                 "{y} vs {y_model}"
@@ -1223,15 +1224,16 @@ mod tests {
             let mut sea = sea_with(&long, 1.0, 8);
             sea.frequency[0] = w;
             sea.refresh_derived();
-            let design = mv * (l * l / 12.0) * w.powi(4) / GRAVITY * att * beta.sin() * beta.cos();
+            let design =
+                mv * (l * l / 12.0) * w.powi(4) / GRAVITY * att * libm::sin(beta) * libm::cos(beta);
             assert!((sea.gain_yaw[0] - design).abs() < 1e-12 * design.abs().max(1.0));
-            assert!((sea.gain_sway[0] + mv * w * w * att * beta.sin()).abs() < 1e-9);
+            assert!((sea.gain_sway[0] + mv * w * w * att * libm::sin(beta)).abs() < 1e-9);
             assert!((sea.gain_elevation[0] - att).abs() < 1e-15);
         }
         // Factors: series and closed form agree at the switch-over.
         for q in [0.0099, 0.0101] {
-            assert!((sway_length_factor(q) - q.sin() / q).abs() < 1e-13);
-            let closed = 3.0 * (q.sin() - q * q.cos()) / (q * q * q);
+            assert!((sway_length_factor(q) - libm::sin(q) / q).abs() < 1e-13);
+            let closed = 3.0 * (libm::sin(q) - q * libm::cos(q)) / (q * q * q);
             assert!((yaw_length_factor(q) - closed).abs() < 1e-9);
         }
     }

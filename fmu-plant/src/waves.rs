@@ -11,7 +11,6 @@
 //! (first order, `transition_time`), never the filter state: no jump in N_w.
 
 use crate::rng::Pcg64;
-use nalgebra::Matrix2;
 
 /// Parameters of the paper-mode wave model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,9 +41,10 @@ impl Default for PaperWaveSettings {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Discretisation {
     dt: f64,
-    phi: Matrix2<f64>,
-    /// Lower Cholesky factor of the process-noise covariance.
-    noise: Matrix2<f64>,
+    /// State transition matrix exp(A dt), row-major.
+    phi: [[f64; 2]; 2],
+    /// Lower Cholesky factor of the process-noise covariance, row-major.
+    noise: [[f64; 2]; 2],
     /// 1 - exp(-dt / transition_time).
     gain_blend: f64,
 }
@@ -72,8 +72,8 @@ impl PaperWave {
             gain: settings.gain * hs,
             disc: Discretisation {
                 dt: f64::NAN,
-                phi: Matrix2::identity(),
-                noise: Matrix2::zeros(),
+                phi: [[1.0, 0.0], [0.0, 1.0]],
+                noise: [[0.0; 2]; 2],
                 gain_blend: 0.0,
             },
         };
@@ -83,20 +83,21 @@ impl PaperWave {
 
     fn discretise(&mut self, dt: f64) {
         let w0 = self.settings.natural_frequency;
-        let zeta = self.settings.damping;
-        let a = Matrix2::new(0.0, 1.0, -w0 * w0, -2.0 * zeta * w0);
-        let phi = (a * dt).exp();
-        let p = Matrix2::new(1.0 / (w0 * w0), 0.0, 0.0, 1.0);
-        let q = p - phi * p * phi.transpose();
+        let phi = transition_matrix(w0, self.settings.damping, dt);
+        // Q = P - Phi P Phi^T with P = diag(1/w0^2, 1).
+        let p11 = 1.0 / (w0 * w0);
+        let q11 = p11 - (phi[0][0] * phi[0][0] * p11 + phi[0][1] * phi[0][1]);
+        let q21 = -(phi[1][0] * phi[0][0] * p11 + phi[1][1] * phi[0][1]);
+        let q22 = 1.0 - (phi[1][0] * phi[1][0] * p11 + phi[1][1] * phi[1][1]);
         // 2x2 Cholesky, guarded against rounding to a tiny negative pivot.
-        let l11 = q[(0, 0)].max(0.0).sqrt();
-        let l21 = if l11 > 0.0 { q[(1, 0)] / l11 } else { 0.0 };
-        let l22 = (q[(1, 1)] - l21 * l21).max(0.0).sqrt();
+        let l11 = q11.max(0.0).sqrt();
+        let l21 = if l11 > 0.0 { q21 / l11 } else { 0.0 };
+        let l22 = (q22 - l21 * l21).max(0.0).sqrt();
         self.disc = Discretisation {
             dt,
             phi,
-            noise: Matrix2::new(l11, 0.0, l21, l22),
-            gain_blend: 1.0 - (-dt / self.settings.transition_time).exp(),
+            noise: [[l11, 0.0], [l21, l22]],
+            gain_blend: 1.0 - libm::exp(-dt / self.settings.transition_time),
         };
     }
 
@@ -111,8 +112,8 @@ impl PaperWave {
         let d = &self.disc;
         let [x1, x2] = self.x;
         self.x = [
-            d.phi[(0, 0)] * x1 + d.phi[(0, 1)] * x2 + d.noise[(0, 0)] * n1,
-            d.phi[(1, 0)] * x1 + d.phi[(1, 1)] * x2 + d.noise[(1, 0)] * n1 + d.noise[(1, 1)] * n2,
+            d.phi[0][0] * x1 + d.phi[0][1] * x2 + d.noise[0][0] * n1,
+            d.phi[1][0] * x1 + d.phi[1][1] * x2 + d.noise[1][0] * n1 + d.noise[1][1] * n2,
         ];
         let target = self.settings.gain * hs;
         self.gain += (target - self.gain) * d.gain_blend;
@@ -141,6 +142,32 @@ impl PaperWave {
         self.x = [state[0], state[1]];
         self.gain = state[2];
     }
+}
+
+/// exp(A h) for the wave filter's A = [[0, 1], [-w0^2, -2 lambda w0]], in
+/// closed form: with sigma = -lambda w0 and S = A - sigma I, S^2 = delta I
+/// (delta = w0^2 (lambda^2 - 1)), so exp(A h) = e^(sigma h) (c I + s S) with
+/// (c, s) = (cos, sin / omega), (cosh, sinh / mu) or (1, h) as the filter is
+/// under-, over- or critically damped.
+fn transition_matrix(w0: f64, damping: f64, h: f64) -> [[f64; 2]; 2] {
+    let sigma = -damping * w0;
+    let delta = w0 * w0 * (damping * damping - 1.0);
+    let (c, s) = if delta < 0.0 {
+        let omega = (-delta).sqrt();
+        let (sin, cos) = libm::sincos(omega * h);
+        (cos, sin / omega)
+    } else if delta > 0.0 {
+        let mu = delta.sqrt();
+        (libm::cosh(mu * h), libm::sinh(mu * h) / mu)
+    } else {
+        (1.0, h)
+    };
+    let scale = libm::exp(sigma * h);
+    let lw = damping * w0;
+    [
+        [scale * (c + s * lw), scale * s],
+        [-scale * s * w0 * w0, scale * (c - s * lw)],
+    ]
 }
 
 #[cfg(test)]
@@ -177,7 +204,58 @@ mod tests {
         wave.advance(0.01, 2.0, &mut rng);
         let after = wave.state();
         // The gain moves by one blend step only (1 % at dt = 0.01 s, 1 s).
-        let blend = 1.0 - (-0.01f64).exp();
+        let blend = 1.0 - libm::exp(-0.01f64);
         assert!((after[2] - (before[2] + (3.7 * 2.0 - before[2]) * blend)).abs() < 1e-12);
+    }
+
+    fn product(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+        let cell = |i: usize, j: usize| a[i][0] * b[0][j] + a[i][1] * b[1][j];
+        [[cell(0, 0), cell(0, 1)], [cell(1, 0), cell(1, 1)]]
+    }
+
+    /// exp(A h) by scaling and squaring a Taylor series, for the closed form
+    /// to be checked against.
+    fn series_exponential(w0: f64, damping: f64, h: f64) -> [[f64; 2]; 2] {
+        const SQUARINGS: i32 = 10;
+        let scale = h / f64::from(1 << SQUARINGS);
+        let a = [
+            [0.0, scale],
+            [-w0 * w0 * scale, -2.0 * damping * w0 * scale],
+        ];
+        let mut term = [[1.0, 0.0], [0.0, 1.0]];
+        let mut sum = term;
+        for k in 1..20 {
+            term = product(term, a);
+            for row in term.iter_mut() {
+                for cell in row.iter_mut() {
+                    *cell /= k as f64;
+                }
+            }
+            for i in 0..2 {
+                for j in 0..2 {
+                    sum[i][j] += term[i][j];
+                }
+            }
+        }
+        for _ in 0..SQUARINGS {
+            sum = product(sum, sum);
+        }
+        sum
+    }
+
+    #[test]
+    fn closed_form_transition_matches_the_series_at_every_damping() {
+        for damping in [0.0, 0.1, 0.7, 1.0, 1.5, 4.0] {
+            for h in [0.001, 0.01, 0.5, 2.0] {
+                let closed = transition_matrix(0.8, damping, h);
+                let series = series_exponential(0.8, damping, h);
+                for i in 0..2 {
+                    for j in 0..2 {
+                        let err = (closed[i][j] - series[i][j]).abs();
+                        assert!(err < 1e-12, "lambda {damping}, h {h}, [{i}][{j}]: {err:e}");
+                    }
+                }
+            }
+        }
     }
 }

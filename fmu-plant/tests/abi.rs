@@ -111,3 +111,11 @@ fn parallel_instances_match_sequential_runs() {
 fn unsupported_functions_and_status_queries() {
     abi::unsupported_functions::<Plant>(&library());
 }
+
+/// The committed cross-check reference, recorded by FMPy from the Linux
+/// binary, is reproduced bit for bit (the determinism guarantee; run on every
+/// platform's binary by scripts/test-platforms.sh).
+#[test]
+fn reproduces_the_committed_cross_check_reference() {
+    fmi2::cross_check::committed_reference_reproduced::<Plant>(&library());
+}

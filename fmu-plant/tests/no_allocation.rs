@@ -26,7 +26,7 @@ fn do_step_does_not_allocate() {
             );
         },
         |p, k| {
-            let command = 0.2 * (k as f64 * 0.003).sin();
+            let command = 0.2 * libm::sin(k as f64 * 0.003);
             let mut values = [0.0; 3];
             assert_eq!(p.set_real(&[rudder], &[command]), Status::Ok);
             assert_eq!(p.do_step(k as f64 * 0.01, 0.01), Status::Ok);

@@ -1,5 +1,6 @@
-//! `.fmu` packaging: a zip with modelDescription.xml, the binary under
-//! `binaries/linux64/` (the FMI 2.0 platform name) and the documentation.
+//! `.fmu` packaging: a zip with modelDescription.xml, one binary per
+//! platform under `binaries/<platform>/` (the FMI 2.0 platform names) and the
+//! documentation.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -8,16 +9,10 @@ use zip::{CompressionMethod, DateTime, ZipWriter};
 
 /// What goes into one `.fmu`.
 pub struct FmuContents<'a> {
-    pub model_identifier: &'a str,
     pub model_description: &'a str,
     pub documentation_html: &'a str,
-    /// The shared library, stored as `binaries/linux64/<modelIdentifier>.so`.
-    pub linux64_binary: &'a [u8],
-}
-
-/// Path of the binary inside the archive.
-pub fn binary_path(model_identifier: &str) -> String {
-    format!("binaries/linux64/{model_identifier}.so")
+    /// (path inside the archive, bytes): `binaries/linux64/<id>.so`, ...
+    pub binaries: &'a [(String, Vec<u8>)],
 }
 
 /// Write a `.fmu`. The archive is deterministic (fixed timestamps, fixed
@@ -28,23 +23,19 @@ pub fn write_fmu(path: &Path, contents: &FmuContents<'_>) -> io::Result<()> {
     let options = SimpleFileOptions::default()
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::default());
-    let entries: [(String, &[u8], u32); 3] = [
-        (
-            "modelDescription.xml".into(),
-            contents.model_description.as_bytes(),
-            0o644,
-        ),
-        (
-            binary_path(contents.model_identifier),
-            contents.linux64_binary,
-            0o755,
-        ),
-        (
-            "documentation/index.html".into(),
-            contents.documentation_html.as_bytes(),
-            0o644,
-        ),
-    ];
+    let mut entries: Vec<(&str, &[u8], u32)> = vec![(
+        "modelDescription.xml",
+        contents.model_description.as_bytes(),
+        0o644,
+    )];
+    for (name, bytes) in contents.binaries {
+        entries.push((name, bytes, 0o755));
+    }
+    entries.push((
+        "documentation/index.html",
+        contents.documentation_html.as_bytes(),
+        0o644,
+    ));
     for (name, bytes, mode) in entries {
         zip.start_file(name, options.unix_permissions(mode))
             .map_err(io::Error::other)?;
