@@ -10,6 +10,6 @@ cargo fmt --all -- --check
 echo "== cargo clippy"
 cargo clippy --quiet --workspace --all-targets --all-features -- -D warnings
 echo "== cargo test"
-cargo test --quiet --workspace
+cargo test --quiet --workspace --exclude fmu-benches
 echo "== pytest"
 "$PYTHON" -m pytest tests -q "$@"

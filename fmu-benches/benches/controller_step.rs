@@ -2,7 +2,7 @@
 //! ABI for each strategy (PID, ADRC, FOADRC, fusion), with the Grünwald-Letnikov
 //! operators at L = 100, 1000 and 10 000 and with Oustaloup's approximation,
 //! plus memory per instance, allocations per step and cost after a long run.
-//! `cargo bench -p fmu-controller` (add `-- fusion` to filter).
+//! `cargo bench -p fmu-benches --bench controller_step` (add `-- fusion` to filter).
 //!
 //! The binary under test is the cdylib that `cargo bench` built for this
 //! bench (`target/release/deps/libfmu_controller.so`, next to the bench

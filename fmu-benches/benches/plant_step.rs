@@ -1,7 +1,7 @@
 //! Cost of one `fmi2DoStep(t, 0.01)` of `AuvHeadingPlant` through the C ABI,
 //! in paper mode, spectral mode (100 components), nonlinear hull and calm
 //! water, plus memory per instance, allocations per step and cost after a
-//! long run. `cargo bench -p fmu-plant` (add `-- paper` to filter).
+//! long run. `cargo bench -p fmu-benches --bench plant_step` (add `-- paper` to filter).
 //!
 //! The binary under test is the cdylib that `cargo bench` built for this
 //! bench (`target/release/deps/libfmu_plant.so`, next to the bench binary;
