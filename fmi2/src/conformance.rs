@@ -791,12 +791,10 @@ pub fn exported_symbols<M: Model>(library: &Path) {
             .unwrap_or_else(|e| panic!("{}: {e}", library.display()))
             .into_iter()
             .collect();
-        let missing: Vec<_> = expected.difference(&exported).collect();
-        let extra: Vec<_> = exported.difference(&expected).collect();
-        assert!(
-            missing.is_empty() && extra.is_empty(),
-            "export table of {}: missing {missing:?}, unexpected {extra:?}",
-            library.display()
+        assert_same_names(
+            &expected,
+            &exported,
+            &format!("export table of {}", library.display()),
         );
         return;
     }
@@ -836,17 +834,25 @@ pub fn exported_symbols<M: Model>(library: &Path) {
             other_symbols.push(format!("{kind} {name}"));
         }
     }
-    let missing: Vec<_> = expected.difference(&text_symbols).collect();
-    let extra: Vec<_> = text_symbols.difference(&expected).collect();
-    assert!(
-        missing.is_empty() && extra.is_empty(),
-        "nm -D --defined-only {}: missing {missing:?}, unexpected {extra:?}",
-        library.display()
+    assert_same_names(
+        &expected,
+        &text_symbols,
+        &format!("nm -D --defined-only {}", library.display()),
     );
     assert!(
         other_symbols.is_empty(),
         "nm -D --defined-only {}: unexpected non-function dynamic symbols {other_symbols:?}",
         library.display()
+    );
+}
+
+/// Panics, naming `source`, unless `found` holds exactly the `expected` names.
+fn assert_same_names(expected: &BTreeSet<String>, found: &BTreeSet<String>, source: &str) {
+    let missing: Vec<_> = expected.difference(found).collect();
+    let extra: Vec<_> = found.difference(expected).collect();
+    assert!(
+        missing.is_empty() && extra.is_empty(),
+        "{source}: missing {missing:?}, unexpected {extra:?}"
     );
 }
 

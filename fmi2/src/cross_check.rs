@@ -61,24 +61,28 @@ fn isclose(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
-/// numpy's `searchsorted(t, time)` (side 'left').
-fn search_left(t: &[f64], time: f64) -> usize {
-    t.partition_point(|&x| x < time)
+/// Where `time` falls in `t` (FMPy's first cases of both interpolations):
+/// `Err(value)` where the signal is held (one sample, before the first or
+/// after the last), otherwise `Ok(i0)`, numpy's `searchsorted(t, time)`.
+fn bracket(t: &[f64], v: &[f64], time: f64) -> Result<usize, f64> {
+    let n = t.len();
+    if n < 2 {
+        return Err(v[0]);
+    }
+    match t.partition_point(|&x| x < time) {
+        0 => Err(v[0]),
+        i0 if i0 == n => Err(v[n - 1]),
+        i0 => Ok(i0),
+    }
 }
 
 /// FMPy's `Input.interpolate` for a continuous signal.
 fn interpolate_continuous(t: &[f64], v: &[f64], time: f64, after_event: bool) -> f64 {
     let n = t.len();
-    if n < 2 {
-        return v[0];
-    }
-    let i0 = search_left(t, time);
-    if i0 == 0 {
-        return v[0];
-    }
-    if i0 == n {
-        return v[n - 1];
-    }
+    let i0 = match bracket(t, v, time) {
+        Ok(i0) => i0,
+        Err(held) => return held,
+    };
     if isclose(time, t[i0]) && i0 < n - 1 && isclose(t[i0], t[i0 + 1]) {
         let mut i = i0;
         if after_event {
@@ -98,17 +102,10 @@ fn interpolate_continuous(t: &[f64], v: &[f64], time: f64, after_event: bool) ->
 /// after an event).
 fn interpolate_discrete(t: &[f64], v: &[f64], time: f64, after_event: bool) -> f64 {
     let n = t.len();
-    if n < 2 {
-        return v[0];
-    }
-    let i0 = search_left(t, time);
-    if i0 == 0 {
-        return v[0];
-    }
-    if i0 == n {
-        return v[n - 1];
-    }
-    let mut i = i0 - 1;
+    let mut i = match bracket(t, v, time) {
+        Ok(i0) => i0 - 1,
+        Err(held) => return held,
+    };
     if after_event {
         while i + 1 < n && (t[i + 1] < time || isclose(time, t[i + 1])) {
             i += 1;
