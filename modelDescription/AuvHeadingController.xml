@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{8de1dd79-a3cc-77a6-9646-e01417f1fa8f}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{5efd34e8-8726-c2ce-e0e4-2cad343c6ab0}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AuvHeadingController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -107,7 +107,7 @@
     <ScalarVariable name="pid_kp" valueReference="102" description="PID proportional gain K_p (Eq. 16), rad of rudder per rad of error" causality="parameter" variability="tunable">
       <Real unit="1" start="0.6"/>
     </ScalarVariable>
-    <ScalarVariable name="pid_ki" valueReference="103" description="PID integral gain K_i (Eq. 16); 0 by default: the plant is type 1" causality="parameter" variability="tunable">
+    <ScalarVariable name="pid_ki" valueReference="103" description="PID integral gain K_i (Eq. 16); integrates only inside pid_integral_gate while the vehicle holds its heading, not while the error is closing or the rudder saturates" causality="parameter" variability="tunable">
       <Real unit="1/s" start="0.2"/>
     </ScalarVariable>
     <ScalarVariable name="pid_kd" valueReference="104" description="PID derivative gain K_d (Eq. 16), applied to the filtered measured heading rate" causality="parameter" variability="tunable">
@@ -125,7 +125,7 @@
     <ScalarVariable name="rate_filter_damping" valueReference="108" description="Damping ratio of the heading-rate filter" causality="parameter" variability="fixed">
       <Real unit="1" min="1e-6" start="0.7"/>
     </ScalarVariable>
-    <ScalarVariable name="eso_b0" valueReference="110" description="ESO input gain b0, (deg/s^2) per deg of rudder (default N_delta / (I_z - N_rdot) of the default plant; the paper's 0.01 fails, DESIGN 5)" causality="parameter" variability="fixed">
+    <ScalarVariable name="eso_b0" valueReference="110" description="ESO input gain b0, (deg/s^2) per deg of rudder (default N_delta / (I_z - N_rdot) of the default plant; the paper's 0.01 makes the loop fail)" causality="parameter" variability="fixed">
       <Real unit="1/s2" min="1e-9" start="0.27637130801687765"/>
     </ScalarVariable>
     <ScalarVariable name="eso_nonlinear" valueReference="111" description="Use the paper's nonlinear ESO (beta1..3 with fal) instead of the linear bandwidth ESO" causality="parameter" variability="fixed">
@@ -134,7 +134,7 @@
     <ScalarVariable name="eso_model_assisted" valueReference="193" description="Give the ESO the nominal model's yaw acceleration a21 v + a22 r (model_a21, model_a22, with the sway velocity observed), so z3 carries only what the model does not explain; false: the plain ESO of Eq. 17" causality="parameter" variability="fixed">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="eso_bandwidth" valueReference="112" description="Linear ESO bandwidth w0 (beta = 3 w0, 3 w0^2, w0^3; DESIGN 5: 4 rad/s)" causality="parameter" variability="fixed">
+    <ScalarVariable name="eso_bandwidth" valueReference="112" description="Linear ESO bandwidth w0 (beta = 3 w0, 3 w0^2, w0^3; default 4 rad/s)" causality="parameter" variability="fixed">
       <Real unit="rad/s" min="1e-6" start="4"/>
     </ScalarVariable>
     <ScalarVariable name="eso_beta1" valueReference="113" description="Nonlinear ESO gain beta1 (paper: 100)" causality="parameter" variability="fixed">
@@ -149,13 +149,13 @@
     <ScalarVariable name="eso_epsilon" valueReference="116" description="Linear zone of the nonlinear ESO's fal (paper: 0.0025 deg)" causality="parameter" variability="fixed">
       <Real unit="rad" displayUnit="deg" min="1e-12" start="4.363323129985824e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="adrc_td_acceleration" valueReference="120" description="ADRC tracking-differentiator acceleration r (DESIGN 5: 0.27 deg/s^2 gives the paper's 10 s response; the paper's r = 5 is in deg/s^2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="adrc_td_acceleration" valueReference="120" description="ADRC tracking-differentiator acceleration r (default 0.27 deg/s^2: the paper's 10 s response; the paper's r = 5 is in deg/s^2)" causality="parameter" variability="fixed">
       <Real unit="rad/s2" displayUnit="deg/s2" min="1e-9" start="0.00471238898038469"/>
     </ScalarVariable>
-    <ScalarVariable name="adrc_k1" valueReference="121" description="NLSEF gain k1 on fal(e1, alpha1, eps), deg of rudder (default 0.02 / b0)" causality="parameter" variability="fixed">
+    <ScalarVariable name="adrc_k1" valueReference="121" description="NLSEF gain k1 on fal(e1, alpha1, eps), deg of rudder (default 1.316 / b0: with k2, both small-signal poles at -1 rad/s)" causality="parameter" variability="fixed">
       <Real unit="1" start="4.761977726255583"/>
     </ScalarVariable>
-    <ScalarVariable name="adrc_k2" valueReference="122" description="NLSEF gain k2 on fal(e2, alpha2, eps), deg of rudder (default 1.2 / b0)" causality="parameter" variability="fixed">
+    <ScalarVariable name="adrc_k2" valueReference="122" description="NLSEF gain k2 on fal(e2, alpha2, eps), deg of rudder (default 1.155 / b0)" causality="parameter" variability="fixed">
       <Real unit="1" start="4.178076757189047"/>
     </ScalarVariable>
     <ScalarVariable name="adrc_alpha1" valueReference="123" description="NLSEF exponent alpha1 (0 &lt; alpha1 &lt; 1; paper 0.75)" causality="parameter" variability="fixed">
@@ -164,7 +164,7 @@
     <ScalarVariable name="adrc_alpha2" valueReference="124" description="NLSEF exponent alpha2 (alpha2 &gt; 1; paper 1.5)" causality="parameter" variability="fixed">
       <Real unit="1" min="1" start="1.5"/>
     </ScalarVariable>
-    <ScalarVariable name="adrc_epsilon" valueReference="125" description="NLSEF linear zone eps (DESIGN 5: 3 deg; the paper's 0.0025 deg leaves no small-signal damping)" causality="parameter" variability="fixed">
+    <ScalarVariable name="adrc_epsilon" valueReference="125" description="NLSEF linear zone eps (default 3 deg; the paper's 0.0025 deg leaves no small-signal damping)" causality="parameter" variability="fixed">
       <Real unit="rad" displayUnit="deg" min="1e-12" start="0.05235987755982989"/>
     </ScalarVariable>
     <ScalarVariable name="feed_forward" valueReference="126" description="Add the TD acceleration v2_dot / b0 in ADRC and FOADRC (false: the paper's u = u0 - z3 / b0)" causality="parameter" variability="fixed">
@@ -272,7 +272,7 @@
     <ScalarVariable name="schedule_code_9" valueReference="169" description="Strategy the fusion prefers at sea-state code 9 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_disturbance_per_hs" valueReference="180" description="RMS wave yaw acceleration per metre of Hs (default wave_gain / (I_z - N_rdot) of the default plant)" causality="parameter" variability="fixed">
+    <ScalarVariable name="estimator_disturbance_per_hs" valueReference="180" description="RMS wave yaw acceleration per metre of Hs (default 0.89 wave_gain / (I_z - N_rdot) of the default plant, as measured through the model-assisted ESO)" causality="parameter" variability="fixed">
       <Real unit="rad/(s2.m)" min="1e-12" start="0.009924653405666065"/>
     </ScalarVariable>
     <ScalarVariable name="estimator_averaging_time" valueReference="181" description="Time constant of the disturbance mean-square average" causality="parameter" variability="fixed">

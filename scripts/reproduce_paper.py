@@ -76,7 +76,7 @@ def manoeuvre_section(seeds: int, workers: int | None, plant: Path, controller: 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=100,
-                        help="seeds per case, 1..N (default 100; DESIGN asks >= 40 for overshoot under waves; "
+                        help="seeds per case, 1..N (default 100; overshoot under waves needs >= 40; "
                              "the wave gain was calibrated on seeds 1001-1200)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default results/)")

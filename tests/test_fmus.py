@@ -1,7 +1,7 @@
 """Integration tests of the built FMUs with FMPy: validation, each FMU alone,
 the closed loop (PID step, angle wrapping) and fmi2Reset reproducibility.
 
-Metrics follow DESIGN.md section 6 (auvsim.metrics); the closed loop is the
+Metrics follow docs/design.md, Scenarios and metrics (auvsim.metrics); the closed loop is the
 Gauss-Seidel master of auvsim.cosim at h = 0.01 s.
 """
 
@@ -57,7 +57,7 @@ def test_plant_alone_rudder_sign_gives_yaw_rate_sign(plant_fmu: Path, rudder_deg
         output=["yaw_rate", "rudder_angle", "heading"],
     )
     r_end = float(result["yaw_rate"][-1])
-    # Nomoto gain K = 0.916 1/s (DESIGN.md section 4): r -> K delta after ~4 T.
+    # Nomoto gain K = 0.916 1/s of the default hull: r -> K delta after ~4 T.
     assert np.sign(r_end) == np.sign(rudder), f"yaw rate {r_end} rad/s for rudder {rudder_deg} deg"
     assert abs(r_end) > 0.5 * 0.916 * abs(rudder)
     assert float(result["rudder_angle"][-1]) == pytest.approx(rudder, abs=1e-6)

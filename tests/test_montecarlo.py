@@ -88,7 +88,7 @@ def test_existing_cluster_with_a_grid_and_the_step_scenario(tmp_path: Path, fmu_
     assert all(r["error"] == "" for r in rows)
     assert {r["controller.foadrc_memory"] for r in rows} == {"100", "1000"}
     for r in rows:
-        # DESIGN section 5: FOADRC's TD (r = 0.6 deg/s^2) gives about 6 s.
+        # FOADRC's TD (r = 0.6 deg/s^2) gives about 6 s.
         assert 5.0 < float(r["response_time_s"]) < 8.0, r
         if r["sea_state"] == "0":
             assert float(r["sse_peak_deg"]) < 0.01, r  # no disturbance: no steady error

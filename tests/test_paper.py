@@ -1,5 +1,5 @@
 """The paper's Section 4.1 results, asserted on fresh co-simulations of the
-built FMUs over 100 seeds (DESIGN section 6: peak errors vary about 20 % from
+built FMUs over 100 seeds (peak errors vary about 20 % from
 seed to seed, so at least 20 seeds for steady-state errors and 40 for
 overshoot under waves). The same seeds as ./reproduce.sh's report; the wave
 gain was calibrated on other seeds (1001-1200, scripts/calibrate_wave_gain.py)."""

@@ -14,7 +14,7 @@ from fmpy import read_model_description
 from auvsim.open_loop import run_plant
 from auvsim.slave import FmuSlave
 
-#: DESIGN section 4: G_N = 3.7 N m per metre of Hs; Hs 0.1 / 1.0 / 2.0 m for codes 1 / 3 / 4.
+#: Plant defaults: G_N = 3.7 N m per metre of Hs; Hs 0.1 / 1.0 / 2.0 m for codes 1 / 3 / 4.
 WAVE_GAIN = 3.7
 CODE_HS = {1: 0.1, 3: 1.0, 4: 2.0}
 #: Seeds per code: one 600 s record's RMS scatters by about 7 % (a narrow-band

@@ -14,7 +14,7 @@ CALM = {"wave_model": 0, "current_model": 0, "heading_noise_std": 0.0}
 
 
 def norsok_peak_period(hs: float) -> float:
-    """DESIGN section 4: Tp = 4.883 + 2.68 Hs^0.54."""
+    """NORSOK: Tp = 4.883 + 2.68 Hs^0.54."""
     return 4.883 + 2.68 * hs**0.54
 
 

@@ -32,7 +32,7 @@ from auvsim.scenarios import step_experiment
 PLANT_SWAP = repo_root() / "interop" / "plant_swap"
 NOMOTO_MAP = PLANT_SWAP / "NomotoHeadingPlant.map.json"
 IDENTITY_MAP = PLANT_SWAP / "AuvHeadingPlant.map.json"
-K, T = 0.916, 3.91  # Nomoto constants of the default AuvHeadingPlant (DESIGN.md section 4)
+K, T = 0.916, 3.91  # Nomoto constants of the default AuvHeadingPlant
 
 
 @pytest.fixture(scope="module")
@@ -128,7 +128,7 @@ def test_a_plant_that_does_not_fit_the_map_is_refused_before_running(
 
 @pytest.mark.parametrize("strategy", [0, 1, 2, 3])
 def test_controller_holds_the_8_degree_step_on_the_swapped_plant(swapped: ClosedLoop, strategy: int) -> None:
-    """DESIGN.md section 6 step, no waves (the Nomoto plant has none); strategy 0 is
+    """The paper's 8 deg step, no waves (the Nomoto plant has none); strategy 0 is
     the controller as shipped (fusion; PID at sea state 0)."""
     experiment, _ = step_experiment(step_deg=8.0, duration=60.0, strategy=strategy)
     result = swapped.run(experiment)

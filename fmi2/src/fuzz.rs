@@ -434,8 +434,9 @@ impl F {
 }
 
 /// Where each call is legal: the FMI 2.0 co-simulation state table with the
-/// leniencies of DESIGN §3 (getters in every state, `fmi2Terminate` right
-/// after `fmi2Reset`, `fmi2Reset` from every state). Written out here,
+/// leniencies toward importers of docs/design.md, FMI contract (getters in
+/// every state, `fmi2Terminate` right after `fmi2Reset`, `fmi2Reset` from
+/// every state). Written out here,
 /// independently of [`crate::state_machine::allowed`], so that the fuzzer
 /// checks the implementation against the documented table.
 fn allowed(f: F, m: MachineState) -> bool {

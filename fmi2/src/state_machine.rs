@@ -56,7 +56,7 @@ const TERMINATED: u8 = S::Terminated as u8;
 const ERROR: u8 = S::Error as u8;
 const ANY: u8 = INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
 
-/// Where each call is allowed. Lenient where importers are (DESIGN §3):
+/// Where each call is allowed. Lenient where importers are (docs/design.md, FMI contract):
 /// getters work in Instantiated (start values), `fmi2Terminate` is accepted
 /// right after `fmi2Reset`, and `fmi2Reset` works from every state.
 pub mod allowed {

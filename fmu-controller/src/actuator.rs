@@ -1,8 +1,8 @@
 //! The controller's model of the rudder servo (lag, rate limit, saturation),
 //! in degrees. It supplies the rudder actually applied to the ESO (ADRC's
-//! anti-windup, DESIGN §5) when the plant's rudder angle is not fed back.
+//! anti-windup) when the plant's rudder angle is not fed back.
 
-/// Servo model parameters (defaults equal the plant's: DESIGN §4).
+/// Servo model parameters (defaults equal the plant's servo).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorModel {
     /// Lag time constant, s.

@@ -2,9 +2,10 @@
 //! u = u0 + (v2_dot - z3) / b0.
 //!
 //! Units: heading in degrees, rudder in degrees, so b0 is (deg/s^2) per deg
-//! (DESIGN §5). The TD-acceleration feed-forward v2_dot / b0 cancels the loop
-//! zero that otherwise gives 5-17 % overshoot (DESIGN §5); it can be switched
-//! off to run the paper's plain u = u0 - z3 / b0.
+//! (the paper states its parameters for degrees). The TD-acceleration
+//! feed-forward v2_dot / b0 cancels the loop zero that otherwise gives 5-17 %
+//! overshoot; it can be switched off to run the paper's plain
+//! u = u0 - z3 / b0.
 
 use crate::eso::Eso;
 use crate::nlsef::Nlsef;

@@ -1,4 +1,4 @@
-//! Heading arithmetic (DESIGN §5): the error is always the smallest signed
+//! Heading arithmetic: the error is always the smallest signed
 //! angle, and laws run on an unwrapped heading so that a 300 deg reference and
 //! the 0/360 deg crossing need no special cases.
 

@@ -3,7 +3,7 @@
 //! hysteresis-switched fusion (Eq. 25-26, Fig. 5-6).
 //!
 //! Angles: the interface is in radians; ADRC and FOADRC run in degrees
-//! (DESIGN §5: the paper states their parameters for degrees, so b0 is
+//! (the paper states their parameters for degrees, so b0 is
 //! (deg/s^2)/deg). The error is always the smallest signed angle, and every
 //! law tracks the unwrapped target `y + ssa(ref - y)`, so a 300 deg reference
 //! turns the short way round.
@@ -31,7 +31,7 @@ pub mod strategy {
 }
 
 /// The high-frequency yaw gain of the default plant, N_delta / (I_z - N_rdot),
-/// (deg/s^2)/deg: the default ESO input gain b0 (DESIGN §5).
+/// (deg/s^2)/deg: the default ESO input gain b0.
 pub const DEFAULT_B0: f64 = 91.7 / 331.8;
 
 /// ESO parameters as the interface sets them (the gain law is built from

@@ -5,7 +5,7 @@
 //! limit), which is ADRC's anti-windup: z3 never integrates a command the
 //! actuator did not deliver. Two gain laws: the paper's nonlinear
 //! fal(e, 0.5, eps) / fal(e, 0.25, eps) form, and the linear bandwidth form
-//! beta = (3 w0, 3 w0^2, w0^3) (Gao 2003), the default (DESIGN §5: the
+//! beta = (3 w0, 3 w0^2, w0^3) (Gao 2003), the default (the
 //! nonlinear ESO is unusable with 0.05 deg sensor noise).
 
 /// fal(e, alpha, delta) (Eq. 19): |e|^alpha sign(e) outside |e| <= delta,

@@ -97,7 +97,7 @@ static VARIABLES: &[V] = &[
         .parameter_real(|c, x| c.params.laws.pid.ki = x)
         .tunable()
         .unit("1/s")
-        .describe("PID integral gain K_i (Eq. 16); 0 by default: the plant is type 1"),
+        .describe("PID integral gain K_i (Eq. 16); integrates only inside pid_integral_gate while the vehicle holds its heading, not while the error is closing or the rudder saturates"),
     V::real(104, "pid_kd", |c| c.params.laws.pid.kd)
         .parameter_real(|c, x| c.params.laws.pid.kd = x)
         .tunable()
@@ -131,7 +131,7 @@ static VARIABLES: &[V] = &[
         .parameter_real(|c, x| c.params.laws.b0 = x)
         .unit("1/s2")
         .min(1e-9)
-        .describe("ESO input gain b0, (deg/s^2) per deg of rudder (default N_delta / (I_z - N_rdot) of the default plant; the paper's 0.01 fails, DESIGN 5)"),
+        .describe("ESO input gain b0, (deg/s^2) per deg of rudder (default N_delta / (I_z - N_rdot) of the default plant; the paper's 0.01 makes the loop fail)"),
     V::boolean(111, "eso_nonlinear", |c| c.params.eso.nonlinear)
         .parameter_boolean(|c, on| c.params.eso.nonlinear = on)
         .describe("Use the paper's nonlinear ESO (beta1..3 with fal) instead of the linear bandwidth ESO"),
@@ -142,7 +142,7 @@ static VARIABLES: &[V] = &[
         .parameter_real(|c, x| c.params.eso.bandwidth = x)
         .unit("rad/s")
         .min(1e-6)
-        .describe("Linear ESO bandwidth w0 (beta = 3 w0, 3 w0^2, w0^3; DESIGN 5: 4 rad/s)"),
+        .describe("Linear ESO bandwidth w0 (beta = 3 w0, 3 w0^2, w0^3; default 4 rad/s)"),
     V::real(113, "eso_beta1", |c| c.params.eso.beta[0])
         .parameter_real(|c, x| c.params.eso.beta[0] = x)
         .unit("1/s")
@@ -167,15 +167,15 @@ static VARIABLES: &[V] = &[
         .unit("rad/s2")
         .display_unit("deg/s2")
         .min(1e-9)
-        .describe("ADRC tracking-differentiator acceleration r (DESIGN 5: 0.27 deg/s^2 gives the paper's 10 s response; the paper's r = 5 is in deg/s^2)"),
+        .describe("ADRC tracking-differentiator acceleration r (default 0.27 deg/s^2: the paper's 10 s response; the paper's r = 5 is in deg/s^2)"),
     V::real(121, "adrc_k1", |c| c.params.laws.adrc.nlsef.k1)
         .parameter_real(|c, x| c.params.laws.adrc.nlsef.k1 = x)
         .unit("1")
-        .describe("NLSEF gain k1 on fal(e1, alpha1, eps), deg of rudder (default 0.02 / b0)"),
+        .describe("NLSEF gain k1 on fal(e1, alpha1, eps), deg of rudder (default 1.316 / b0: with k2, both small-signal poles at -1 rad/s)"),
     V::real(122, "adrc_k2", |c| c.params.laws.adrc.nlsef.k2)
         .parameter_real(|c, x| c.params.laws.adrc.nlsef.k2 = x)
         .unit("1")
-        .describe("NLSEF gain k2 on fal(e2, alpha2, eps), deg of rudder (default 1.2 / b0)"),
+        .describe("NLSEF gain k2 on fal(e2, alpha2, eps), deg of rudder (default 1.155 / b0)"),
     V::real(123, "adrc_alpha1", |c| c.params.laws.adrc.nlsef.alpha1)
         .parameter_real(|c, x| c.params.laws.adrc.nlsef.alpha1 = x)
         .unit("1")
@@ -191,7 +191,7 @@ static VARIABLES: &[V] = &[
         .unit("rad")
         .display_unit("deg")
         .min(1e-12)
-        .describe("NLSEF linear zone eps (DESIGN 5: 3 deg; the paper's 0.0025 deg leaves no small-signal damping)"),
+        .describe("NLSEF linear zone eps (default 3 deg; the paper's 0.0025 deg leaves no small-signal damping)"),
     V::boolean(126, "feed_forward", |c| c.params.laws.adrc.feed_forward)
         .parameter_boolean(|c, on| {
             c.params.laws.adrc.feed_forward = on;
@@ -331,7 +331,7 @@ static VARIABLES: &[V] = &[
         .parameter_real(|c, x| c.params.si.disturbance_per_hs = x)
         .unit("rad/(s2.m)")
         .min(1e-12)
-        .describe("RMS wave yaw acceleration per metre of Hs (default wave_gain / (I_z - N_rdot) of the default plant)"),
+        .describe("RMS wave yaw acceleration per metre of Hs (default 0.89 wave_gain / (I_z - N_rdot) of the default plant, as measured through the model-assisted ESO)"),
     V::real(181, "estimator_averaging_time", |c| c.params.estimator.averaging_time)
         .parameter_real(|c, x| c.params.estimator.averaging_time = x)
         .unit("s")

@@ -2,7 +2,7 @@
 //! by K_fp e1 + K_fi D^-lambda e1 + K_fd D^mu e2, on the same ESO, with the
 //! same TD-acceleration feed-forward as ADRC. Units as in [`crate::adrc`].
 //!
-//! DESIGN §5: its advantage over ADRC comes from the stiffer feedback on the
+//! Its advantage over ADRC comes from the stiffer feedback on the
 //! same ESO; the fractional orders change little.
 
 use crate::eso::Eso;
@@ -28,7 +28,7 @@ pub struct FoadrcParams {
 }
 
 impl FoadrcParams {
-    /// DESIGN §5 measured defaults: r = 0.6 deg/s^2, Kfp = 6/b0,
+    /// Measured defaults: r = 0.6 deg/s^2, Kfp = 6/b0,
     /// Kfi = 0.5/b0 (lambda 0.5), Kfd = 2.5/b0 (mu 0.3), L = 1000.
     pub fn defaults(b0: f64) -> FoadrcParams {
         FoadrcParams {

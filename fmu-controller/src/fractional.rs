@@ -661,7 +661,7 @@ mod tests {
         }
     }
 
-    /// DESIGN §5 table (max error, t in 100-200 s, unit sine, h = 0.01),
+    /// Expected accuracy (max error, t in 100-200 s, unit sine, h = 0.01),
     /// met within 10 %.
     const TABLE: [(usize, f64, f64); 3] = [
         (100, 0.17, 0.53),
@@ -706,7 +706,7 @@ mod tests {
             "Oustaloup N=9 [1e-4, pi/h]: D^0.5 err {ed:.5} (vs steady state {ed_ss:.5}), \
              D^-0.5 err {ei:.5} (vs steady state {ei_ss:.5})"
         );
-        // DESIGN §5: "reaches 0.005 on both" (the issue: 0.006).
+        // Oustaloup with N = 9 reaches 0.005 on both.
         assert!(ed <= 0.005, "Oustaloup D^0.5: {ed}");
         assert!(ei <= 0.005, "Oustaloup D^-0.5: {ei}");
     }

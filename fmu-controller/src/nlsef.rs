@@ -1,7 +1,7 @@
 //! Nonlinear state error feedback (paper Eq. 17):
 //! `u0 = k1 fal(e1, alpha1, eps) + k2 fal(e2, alpha2, eps)` with
 //! `e1 = v1 - z1`, `e2 = v2 - z2` and `0 < alpha1 < 1 < alpha2`. The paper
-//! writes fal(e, ...) twice; it means e1 and e2 (DESIGN §5).
+//! writes fal(e, ...) twice; it means e1 and e2.
 
 use crate::eso::fal;
 

@@ -2,7 +2,7 @@
 //! integration (anti-windup) and the derivative taken on the filtered
 //! measured heading rate, so a reference step gives no derivative kick.
 
-/// PID gains and limits (radians; defaults from the DESIGN §5 prototype).
+/// PID gains and limits (radians; defaults and their reasons: docs/design.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PidGains {
     /// K_p, rad of rudder per rad of heading error.

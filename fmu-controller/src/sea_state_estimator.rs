@@ -1,4 +1,4 @@
-//! Sea-state estimation when the `sea_state` input is -1 (DESIGN §5).
+//! Sea-state estimation when the `sea_state` input is -1.
 //!
 //! An input-referred disturbance index: the ESO's yaw acceleration with the
 //! nominal model's part removed (see [`crate::shadow::DisturbanceObserver`])

@@ -39,7 +39,7 @@ pub struct NominalModel {
 }
 
 impl Default for NominalModel {
-    /// Eq. 12 with the default plant's coefficients (DESIGN §4).
+    /// Eq. 12 with the default plant's coefficients.
     fn default() -> Self {
         let (m, iz, y_vdot, n_rdot, u) = (210.0, 137.4, -245.3, -194.4, 1.5);
         let (y_v, y_r, n_v, n_r, y_delta, n_delta) = (-267.0, 21.5, -43.7, -158.2, -56.0, 91.7);

@@ -1,4 +1,4 @@
-//! Ocean current (DESIGN §4, after Fossen 2011 §8.3): first-order Gauss-Markov
+//! Ocean current (after Fossen 2011 §8.3): first-order Gauss-Markov
 //! speed around a per-code mean, and a random-walk direction. It acts on the
 //! hull through the relative velocity.
 

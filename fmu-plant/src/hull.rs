@@ -5,9 +5,10 @@
 
 /// Hull and hydrodynamic coefficients of Eq. 12 (SI units).
 ///
-/// Defaults (DESIGN §4, *derived*): REMUS 100 linear steering coefficients
-/// (Prestero 2001, Fodrea's revised linear terms) scaled to Sailfish size
-/// (210 kg, L 3.2 m, D 0.324 m) by slender-body similarity, U = 1.5 m/s.
+/// Defaults (*derived*: the paper does not publish them): REMUS 100 linear
+/// steering coefficients (Prestero 2001, Fodrea's revised linear terms) scaled
+/// to Sailfish size (210 kg, L 3.2 m, D 0.324 m) by slender-body similarity,
+/// U = 1.5 m/s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HullCoefficients {
     /// m, kg.

@@ -142,7 +142,7 @@ impl SurgeMode {
 ///   incidence at 1.5 m/s). The implied yaw part `Y_vc L^2 / 12 = -54.6 N m s`
 ///   agrees within 8 % with REMUS's `N_rc = M_qc = -2.16` scaled like `N_r`
 ///   (-50.7 N m s).
-/// * `density = 1025 kg/m^3` (DESIGN §4), `diameter = 0.324 m`.
+/// * `density = 1025 kg/m^3` (sea water), `diameter = 0.324 m`.
 /// * `thrust = None`: the thrust that balances the axial drag at `U`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NonlinearCoefficients {

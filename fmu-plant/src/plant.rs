@@ -582,7 +582,7 @@ impl Plant {
             (d.u, d.v, d.r, s.u)
         } else {
             // Eq. 12; hydrodynamic forces act on the velocity relative to the
-            // water (DESIGN §4), at constant speed U through the water.
+            // water, at constant speed U through the water.
             let (v_dot, r_dot) = self.dynamics.derivatives(s.v - current.1, s.r, s.delta);
             (
                 0.0,

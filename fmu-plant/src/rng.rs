@@ -1,4 +1,4 @@
-//! The instance's one seeded random-number generator (DESIGN §4).
+//! The instance's one seeded random-number generator.
 //!
 //! PCG64 (XSL-RR 128/64, O'Neill 2014): 128-bit state, explicit so that the
 //! FMU state can serialize it field by field and a restored instance

@@ -7,9 +7,9 @@ pub const CODES: usize = 10;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SeaStateTable {
     /// Hs for codes 0..9, m. Defaults sit inside Table 2's ranges; codes 1, 3
-    /// and 4 use the paper's 0.1, 1.0 and 2.0 m (DESIGN §4, Fig. 7a).
+    /// and 4 use the paper's 0.1, 1.0 and 2.0 m (Fig. 7a).
     pub significant_wave_height: [f64; CODES],
-    /// Mean current speed for codes 0..9, m/s (DESIGN §4: about 0.1 / 0.3 /
+    /// Mean current speed for codes 0..9, m/s (about 0.1 / 0.3 /
     /// 0.5 m/s for codes 1 / 3 / 4).
     pub current_speed: [f64; CODES],
     /// Hs to use instead of the table when >= 0, m.

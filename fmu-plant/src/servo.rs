@@ -1,4 +1,4 @@
-//! Rudder servo: first-order lag with rate limit and saturation (DESIGN §4).
+//! Rudder servo: first-order lag with rate limit and saturation.
 
 /// Servo parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]

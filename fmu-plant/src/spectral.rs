@@ -1,4 +1,4 @@
-//! "Spectral" wave disturbance of the plant (DESIGN §4): a sum of regular
+//! "Spectral" wave disturbance of the plant: a sum of regular
 //! wave components drawn from a JONSWAP or modified Pierson-Moskowitz
 //! spectrum, seen from the moving vehicle, turned into a sway force and a yaw
 //! moment by long-wave slender-body strip theory.
@@ -21,7 +21,7 @@
 //!   (1.8 % low at `gamma = 7`, the upper end of the accepted range).
 //!
 //! Without a fixed peak period, `Tp` follows `Hs` through the NORSOK relation
-//! of DESIGN §4, `Tp = 4.883 + 2.68 Hs^0.54` ([`peak_period_norsok`]).
+//! `Tp = 4.883 + 2.68 Hs^0.54` ([`peak_period_norsok`]).
 //!
 //! # Realisation
 //!
@@ -36,7 +36,7 @@
 //!
 //! # Kinematics and loads
 //!
-//! Axes and signs (Fossen/SNAME, as the hull model of DESIGN §4): body `x`
+//! Axes and signs (Fossen/SNAME, as the hull model): body `x`
 //! forward, `y` to starboard, `z` down; the sway force `Y` is positive towards
 //! starboard, the yaw moment `N` is positive bow-to-starboard (the sign of a
 //! positive yaw rate `r` and of a positive rudder). The wave direction `beta` is
@@ -71,7 +71,7 @@
 //!   force of the displaced water plus the added mass times the fluid
 //!   acceleration. For a neutrally buoyant vehicle (`rho V = m`) the hull
 //!   totals are `m` and `-Y_vdot`; we spread `m - Y_vdot` uniformly over the
-//!   length `L` (the same assumption that gives the `L^2/12` of DESIGN §4).
+//!   length `L` (the same assumption that gives the `L^2/12` below).
 //! * Sway force: `Y = (m - Y_vdot)/L * int_{-L/2}^{L/2} a_y dx`
 //!   `= -(m - Y_vdot) w^2 a e^{-kz} sin(beta) F_Y(q) sin(theta)`,
 //!   with `q = k L cos(beta) / 2` and `F_Y(q) = sin(q)/q`.
@@ -79,8 +79,8 @@
 //!   `= (m - Y_vdot) (L^2/12) (w^4/g) a e^{-kz} sin(beta) cos(beta) F_N(q) cos(theta)`,
 //!   `F_N(q) = 3 (sin q - q cos q) / q^3`.
 //!
-//! The long-wave limit (`k L -> 0`, `F_Y = F_N = 1`) is the formula of
-//! DESIGN §4, `N ~ (m - Y_vdot) (L^2/12) (w^4/g) a e^{-kz} sin b cos b`, and is
+//! The long-wave limit (`k L -> 0`, `F_Y = F_N = 1`) is the formula
+//! `N ~ (m - Y_vdot) (L^2/12) (w^4/g) a e^{-kz} sin b cos b`, and is
 //! the default. [`SpectralSettings::length_correction`] switches to the exact
 //! uniform-strip integrals `F_Y`, `F_N` (both -> 1 for long waves; at the
 //! default grid's top, 3 rad/s and 45 deg, they are 0.83 and 0.90). Note that
@@ -134,7 +134,7 @@ impl Default for SpectrumKind {
     }
 }
 
-/// Parameters of the spectral sea (DESIGN §4, "Spectral" mode).
+/// Parameters of the spectral sea ("spectral" wave mode).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpectralSettings {
     /// Spectrum shape (default JONSWAP, gamma 3.3).
@@ -159,7 +159,7 @@ pub struct SpectralSettings {
     /// Time constant of the amplitude transition after a change of Hs, s,
     /// >= 0 (default 2 s; 0 switches instantly).
     pub transition_time: f64,
-    /// `false` (default): long-wave limit of DESIGN §4. `true`: exact
+    /// `false` (default): long-wave limit. `true`: exact
     /// uniform-strip integrals over the hull length (factors `F_Y`, `F_N`).
     pub length_correction: bool,
 }
@@ -230,7 +230,7 @@ impl SpectralSettings {
     }
 }
 
-/// NORSOK peak period for significant wave height `hs` (DESIGN §4):
+/// NORSOK peak period for significant wave height `hs`:
 /// `Tp = 4.883 + 2.68 Hs^0.54`, s.
 pub fn peak_period_norsok(hs: f64) -> f64 {
     4.883 + 2.68 * libm::pow(hs.max(0.0), 0.54)
@@ -1216,7 +1216,7 @@ mod tests {
                 (n - n_model).abs() < 1e-6 * n.abs().max(1.0),
                 "{n} vs {n_model}"
             );
-            // Long-wave limit (the DESIGN §4 formula) without the correction.
+            // Long-wave limit (the default formula) without the correction.
             let long = SpectralSettings {
                 length_correction: false,
                 ..settings

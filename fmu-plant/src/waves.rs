@@ -1,6 +1,7 @@
-//! Wave yaw moment, "paper" mode (DESIGN §4, *derived*): Fossen's linear
-//! wave-response model h(s) = K_w s / (s^2 + 2 lambda w0 s + w0^2) driven by
-//! white noise, scaled so that RMS(N_w) = G_N * Hs.
+//! Wave yaw moment, "paper" mode (*derived*: the paper does not give its
+//! disturbance): Fossen's linear wave-response model
+//! h(s) = K_w s / (s^2 + 2 lambda w0 s + w0^2) driven by white noise, scaled so
+//! that RMS(N_w) = G_N * Hs.
 //!
 //! The filter runs in normalised form,
 //! `x1' = x2, x2' = -w0^2 x1 - 2 lambda w0 x2 + sqrt(4 lambda w0) w(t)`,
@@ -20,7 +21,7 @@ pub struct PaperWaveSettings {
     /// lambda, relative damping of the wave-response filter.
     pub damping: f64,
     /// G_N, N m of RMS yaw moment per metre of Hs (3.7 reproduces the paper's
-    /// heading errors with the default hull, DESIGN §4).
+    /// heading errors with the default hull).
     pub gain: f64,
     /// Time constant with which the intensity follows a sea-state change, s.
     pub transition_time: f64,

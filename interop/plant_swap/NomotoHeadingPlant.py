@@ -11,7 +11,7 @@ Hydrodynamics and Motion Control*, 2011, Sec. 7.2)::
     T r_dot + r = K delta,        delta = clamp(RudderAngleDeg, +-RudderLimitDeg)
 
 K = 0.916 1/s and T = 3.91 s are the Nomoto constants of the default
-AuvHeadingPlant (DESIGN.md section 4).  The model is linear, so it is the same
+AuvHeadingPlant (docs/design.md, plant defaults).  The model is linear, so it is the same
 in degrees as in radians.  The rudder is held constant over a communication
 step and the step is integrated exactly (zero-order hold, matrix exponential):
 

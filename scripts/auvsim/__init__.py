@@ -6,7 +6,7 @@ Modules (one job each):
 * :mod:`auvsim.slave`     - one FMI 2.0 co-simulation instance, typed access by name;
 * :mod:`auvsim.profiles`  - heading reference profiles and sea-state schedules;
 * :mod:`auvsim.cosim`     - the fixed-step Gauss-Seidel master and its result object;
-* :mod:`auvsim.metrics`   - DESIGN.md section 6 metrics (pure numpy);
+* :mod:`auvsim.metrics`   - the heading-control metrics (pure numpy);
 * :mod:`auvsim.scenarios` - experiment builders (e.g. the disturbance-free step);
 * :mod:`auvsim.plotting`  - figures (matplotlib Agg);
 * :mod:`auvsim.step_demo` - CLI: PID heading step, metrics and ``results/step_pid.png``.

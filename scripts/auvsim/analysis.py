@@ -1,4 +1,4 @@
-"""From the campaign's runs to the paper's tables (DESIGN.md section 6).
+"""From the campaign's runs to the paper's tables (docs/design.md, Scenarios and metrics).
 
 * Table 3, steady-state error: per run the peak |e| over the steady window
   (30-60 s), plus mean |e|, |mean e| and RMS e; mean and spread over seeds.

@@ -1,4 +1,4 @@
-"""The paper's scenarios (Section 4.1, DESIGN.md section 6) run over many
+"""The paper's scenarios (Section 4.1; docs/design.md, Scenarios and metrics) run over many
 seeds on the built FMUs, in parallel worker processes.
 
 A :class:`Case` is a scenario and a strategy; :func:`run_campaign` runs every
@@ -19,7 +19,7 @@ Scenarios:
   when the sea-state schedule does not decide.
 
 Step cases last 60 s: every controller has settled by 30 s, leaving a 30 s
-steady window (DESIGN section 6 asks for at least 30 s).
+steady window.
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ CALIBRATION: dict[str, tuple[float, str]] = {
 }
 
 #: FMU defaults that differ from the paper's stated values, or that the
-#: paper does not give, and why (DESIGN section 5 records the measurements).
+#: paper does not give, and why (docs/design.md, Controller defaults and their sources).
 #: They are not overridden by the scenarios; the report lists them.
 TUNED_DEFAULTS: dict[str, tuple[float, str]] = {
     "pid_kp / pid_ki / pid_kd": (0.6, "Kp 0.6, Ki 0.2 (inside a 3 deg gate, not while the heading closes on the reference), "
@@ -133,7 +133,7 @@ class RunRecord:
 
     @property
     def error_deg(self) -> np.ndarray:
-        """e = ssa(psi_ref - psi) with the true heading (DESIGN section 6)."""
+        """e = ssa(psi_ref - psi) with the true heading."""
         return (self.reference_deg - self.heading_deg + 180.0) % 360.0 - 180.0
 
 

@@ -108,10 +108,10 @@ from .profiles import (
 )
 from .slave import FmuSlave, ScalarValue, ValueBlock
 
-#: Default communication step (s), DESIGN.md section 6.
+#: Default communication step (s), that of the paper's scenarios.
 DEFAULT_STEP_SIZE: float = 0.01
 
-# Interface names (DESIGN.md / modelDescription); value references are looked up.
+# Interface names (modelDescription); value references are looked up.
 # The PLANT_* names are the canonical roles of a connection map; the default
 # map binds each to the AuvHeadingPlant variable of the same name.
 PLANT_RUDDER_INPUT = "rudder_command"

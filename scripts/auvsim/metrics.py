@@ -1,4 +1,4 @@
-"""Heading-control metrics, pinned to DESIGN.md section 6.
+"""Heading-control metrics, as docs/design.md (Scenarios and metrics) defines them.
 
 Definitions (all pure numpy, no FMU needed):
 
@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 
-#: Fraction of the step that defines the response time (DESIGN.md section 6, Table 4).
+#: Fraction of the step that defines the response time (Table 4).
 RESPONSE_FRACTION: float = 0.95
 
 
@@ -213,7 +213,7 @@ def step_response_metrics(
     step_time: float,
     steady_window: tuple[float, float | None],
 ) -> StepMetrics:
-    """All DESIGN.md section 6 step metrics from a run.
+    """All step metrics (response time, overshoot, steady-state error) from a run.
 
     Parameters:
         time: sample times (s).
@@ -239,7 +239,7 @@ def step_response_metrics(
 # Shared helpers
 # ------------------------------------------------------------------------
 
-#: Peak frequency of the wave band used to filter headings (rad/s), DESIGN.md section 6.
+#: Peak frequency of the wave band used to filter headings (rad/s).
 WAVE_FREQUENCY: float = 0.8
 
 #: One wave period ``2 pi / w0`` (s): the centered moving-average span (7.85 s).
@@ -281,12 +281,12 @@ def _sample_durations(t: FloatArray) -> FloatArray:
 
 
 # ------------------------------------------------------------------------
-# Low-frequency heading and overshoot under waves (DESIGN.md section 6, Table 5)
+# Low-frequency heading and overshoot under waves (Table 5)
 # ------------------------------------------------------------------------
 
 
 def centered_moving_average(x: ArrayLike, window: int) -> FloatArray:
-    """Centered moving average of ``x`` over ``window`` samples (DESIGN.md section 6).
+    """Centered moving average of ``x`` over ``window`` samples.
 
     The window is made odd, ``2 * (window // 2) + 1`` samples (so 0 and 1 both
     mean "no filtering"), and centered on each sample: ``y[i]`` is the mean of
@@ -294,13 +294,13 @@ def centered_moving_average(x: ArrayLike, window: int) -> FloatArray:
     is cut to the samples available (a shrinking window, like MATLAB's
     ``movmean`` default), so ``y`` has the length of ``x``.
 
-    DESIGN.md section 6 removes the wave band from a heading with a window of
+    The overshoot under waves removes the wave band from a heading with a window of
     one wave period, ``round(2 pi / w0 / h)`` samples with ``w0 = 0.8 rad/s``
     (7.85 s): its gain is zero at ``w0`` and its harmonics. Away from the ends
     the filter is symmetric, hence zero-phase: it delays nothing (a ramp passes
     unchanged), unlike a causal average, which lags by half a window, or a
-    forward-backward average, which DESIGN warns "adds 1.3-2.7 s to a 6-14 s
-    response time". It still rounds sharp features (a peak is lowered by
+    forward-backward average, which adds 1.3-2.7 s to a 6-14 s
+    response time. It still rounds sharp features (a peak is lowered by
     about ``x'' * T**2 / 24`` for a window span ``T``) and, at the ends where
     the window is one-sided, it is neither zero-phase nor a full wave period.
 
@@ -330,7 +330,7 @@ def wave_window_samples(time: ArrayLike, wave_period: float = WAVE_PERIOD) -> in
     """Moving-average window (samples) spanning one wave period: ``round(wave_period / h)``.
 
     ``h`` is the mean sample step of ``time``. ``wave_period = 0`` gives 0
-    (no filtering). DESIGN.md section 6.
+    (no filtering).
     """
     t = np.asarray(time, dtype=np.float64)
     if wave_period < 0.0:
@@ -344,7 +344,7 @@ def wave_window_samples(time: ArrayLike, wave_period: float = WAVE_PERIOD) -> in
 def low_frequency_heading(
     time: ArrayLike, headings_deg: ArrayLike, wave_period: float = WAVE_PERIOD
 ) -> FloatArray:
-    """Seed-mean heading with the wave band removed (DESIGN.md section 6, Table 5).
+    """Seed-mean heading with the wave band removed (Table 5).
 
     Averages ``headings_deg`` (seeds x samples, or one 1-D run) over the seeds,
     then applies :func:`centered_moving_average` over one wave period
@@ -364,7 +364,7 @@ def low_frequency_overshoot_percent(
     wave_period: float = WAVE_PERIOD,
     final_window: tuple[float, float | None] = (30.0, None),
 ) -> float:
-    """Overshoot (%) of the low-frequency heading under waves (DESIGN.md section 6, Table 5).
+    """Overshoot (%) of the low-frequency heading under waves (Table 5).
 
     ``psi_f`` is :func:`low_frequency_heading`: the heading averaged over the
     seeds, then a centered moving average over one wave period. The overshoot
@@ -408,7 +408,7 @@ def low_frequency_overshoot_percent(
 
 
 # ------------------------------------------------------------------------
-# RMS, RMSE, Max, Min, SSE (DESIGN.md section 6, Tables 6-7)
+# RMS, RMSE, Max, Min, SSE (Tables 6-7)
 # ------------------------------------------------------------------------
 
 
@@ -423,7 +423,7 @@ def rms(x: ArrayLike) -> float:
 def rmse(heading_deg: ArrayLike, reference_deg: ArrayLike) -> float:
     """RMS of the heading error ``e = ssa(reference - heading)`` in degrees.
 
-    The error is wrapped (DESIGN.md section 6), so a heading of 359 deg
+    The error is wrapped, so a heading of 359 deg
     against a reference of 1 deg is a 2 deg error.
     """
     psi = np.asarray(heading_deg, dtype=np.float64)
@@ -433,7 +433,7 @@ def rmse(heading_deg: ArrayLike, reference_deg: ArrayLike) -> float:
 
 @dataclass(frozen=True)
 class HeadingStatistics:
-    """The Tables 6-7 statistics of one run (degrees), DESIGN.md section 6."""
+    """The Tables 6-7 statistics of one run (degrees)."""
 
     max: float
     """Largest heading over the run."""
@@ -453,7 +453,7 @@ def heading_statistics(
     reference_deg: ArrayLike,
     window: tuple[float, float | None],
 ) -> HeadingStatistics:
-    """Max, Min, RMS, RMSE and SSE of a run (DESIGN.md section 6, Tables 6-7).
+    """Max, Min, RMS, RMSE and SSE of a run (Tables 6-7).
 
     Max, Min and RMS are of the heading as given (pass it relative and
     unwrapped if it may cross 0/360 deg) over the whole run; RMSE is of the
@@ -478,7 +478,7 @@ def heading_statistics(
 
 
 # ------------------------------------------------------------------------
-# Switching (DESIGN.md section 6)
+# Switching
 # ------------------------------------------------------------------------
 
 
@@ -502,7 +502,7 @@ class SwitchEvent:
 
 @dataclass(frozen=True)
 class SwitchStatistics:
-    """Switching statistics of a run (DESIGN.md section 6)."""
+    """Switching statistics of a run."""
 
     count: int
     """Number of switches."""
@@ -538,7 +538,7 @@ def switch_statistics(
     neighbourhood: float = 1.0,
 ) -> SwitchStatistics:
     """Number, times and rudder jumps of the strategy switches, minimum dwell
-    and time in saturation (DESIGN.md section 6).
+    and time in saturation.
 
     A switch is a change of ``active_strategy`` between samples ``k - 1`` and
     ``k``; its time is ``time[k]``. The neighbourhood test takes samples with
@@ -586,7 +586,7 @@ def switch_statistics(
 
 
 # ------------------------------------------------------------------------
-# Steady-state error per segment (DESIGN.md section 6: the 36 s SS1/SS3/SS4 run)
+# Steady-state error per segment (the 36 s SS1/SS3/SS4 run)
 # ------------------------------------------------------------------------
 
 
@@ -600,7 +600,7 @@ def segment_steady_errors(
 
     For the 36 s run (SS1 0-12 s, SS3 12-24 s, SS4 24-36 s) pass
     ``segments = [(0, 12), (12, 24), (24, 36)]``; the end is excluded so a
-    sample on a boundary belongs to the next segment. DESIGN.md section 6.
+    sample on a boundary belongs to the next segment.
 
     Raises:
         ValueError: if a segment's window holds no sample.

@@ -10,7 +10,7 @@ run starts with ``fmi2Reset`` (FMPy's parameter-sweep pattern). The metrics
 of a run are computed on the worker and only a small dict of floats comes
 back (:func:`run_metrics`), never the signals.
 
-Scenarios (the paper's, DESIGN.md section 6; built by
+Scenarios (the paper's, see docs/design.md; built by
 :func:`auvsim.campaign.experiment`):
 
 * ``fused``: heading hold at 8 deg for 36 s under SS1 (0-12 s), SS3 (12-24 s)

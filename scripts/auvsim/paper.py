@@ -1,5 +1,5 @@
-"""The paper's published results (Section 4.1, Tables 3-5), as DESIGN.md
-section 6 reads them: degrees, seconds and percent."""
+"""The paper's published results (Section 4.1, Tables 3-5), as
+docs/design.md (Scenarios and metrics) reads them: degrees, seconds and percent."""
 
 from __future__ import annotations
 

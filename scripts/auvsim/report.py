@@ -458,7 +458,7 @@ HOW_TO_READ = f"""## How to read
 
 - Heading error e = ssa(psi_ref - psi) in degrees with the **true** heading (not the sensor's).
 - **Steady-state error** (Table 3) is the **peak |e|** over the steady window {STEADY_START:g}-{STEP_DURATION:g} s
-  of each step run (DESIGN section 6: the paper's numbers behave like a peak, not a mean); mean |e|,
+  of each step run (the paper's numbers behave like a peak, not a mean); mean |e|,
   |mean e| (the bias) and RMS e over the same window are in the second table. Peaks vary by 20-30 %
   from seed to seed (the std columns), hence mean ± std over seeds.
 - **Response time** (Table 4): from the step until the heading first reaches 95 % of the 8 deg step,

@@ -1,4 +1,4 @@
-"""Experiment builders for the paper's scenarios (DESIGN.md section 6).
+"""Experiment builders for the paper's scenarios (docs/design.md, Scenarios and metrics).
 
 "No disturbance" means no waves, no current and no sensor noise: sea state 0
 (no waves, no current) plus the plant parameters in
@@ -15,7 +15,7 @@ from .cosim import DEFAULT_STEP_SIZE, Experiment
 from .profiles import StepReference
 from .slave import ScalarValue
 
-#: Values of the controller's ``strategy`` parameter (DESIGN.md section 5).
+#: Values of the controller's ``strategy`` parameter.
 STRATEGY_FUSION: int = 0
 STRATEGY_PID: int = 1
 STRATEGY_ADRC: int = 2

@@ -1,7 +1,7 @@
 """Closed-loop heading step with the PID strategy, no disturbance.
 
 Co-simulates AuvHeadingPlant + AuvHeadingController (strategy 1 = PID, sea
-state 0, sensor noise off), prints the DESIGN.md section 6 metrics (response
+state 0, sensor noise off), prints the step metrics (response
 time, overshoot, steady-state error over the steady window) and writes
 ``<output-dir>/step_pid.png``.
 
