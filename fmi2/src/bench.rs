@@ -39,8 +39,8 @@ pub struct Stepper<'l, M> {
 
 impl<'l, M: Model> Stepper<'l, M> {
     pub fn new(library: &'l Library, case: &Case) -> Stepper<'l, M> {
-        let guid = crate::description::guid::<M>();
-        let slave = Slave::instantiate(library, case.id, &guid, false)
+        let guid = M::GUID;
+        let slave = Slave::instantiate(library, case.id, guid, false)
             .unwrap_or_else(|log| panic!("fmi2Instantiate failed: {log:?}"));
         for &(name, value) in case.integers {
             let vr = value_reference::<M>(name);
@@ -109,10 +109,10 @@ pub struct Row {
 /// in-process instance (boxed, as `fmi2Instantiate` does), and the
 /// allocations made by 10 000 steps afterwards.
 fn memory_and_allocations<M: Model>(case: &Case) -> (usize, usize) {
-    let guid = crate::description::guid::<M>();
+    let guid = M::GUID;
     let before = live_bytes();
     let mut instance = Box::new(
-        Instance::<M>::instantiate(Some(&guid), 1, None, Logger::silent()).expect("instantiate"),
+        Instance::<M>::instantiate(Some(guid), 1, None, Logger::silent()).expect("instantiate"),
     );
     for &(name, value) in case.integers {
         let vr = value_reference::<M>(name);

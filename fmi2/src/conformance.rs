@@ -3,7 +3,7 @@
 //! Every check `dlopen`s the shared library and drives it only through its C
 //! symbols, as an importer would. The model type `M` is used for metadata
 //! only: the variable table picks the variables to exercise and
-//! [`description::guid`] gives the GUID. Each check panics with a message that
+//! [`Model::GUID`] gives the GUID. Each check panics with a message that
 //! names the failing call, the expected and actual status, and the log.
 //!
 //! A model crate runs each check as its own test:
@@ -186,7 +186,7 @@ fn load(path: &Path) -> Library {
 }
 
 fn instance<'l, M: Model>(library: &'l Library, name: &str) -> Slave<'l> {
-    Slave::instantiate(library, name, &description::guid::<M>(), true).unwrap_or_else(|log| {
+    Slave::instantiate(library, name, M::GUID, true).unwrap_or_else(|log| {
         panic!(
             "fmi2Instantiate of {} returned NULL (is the binary from another build?): {}",
             M::MODEL_IDENTIFIER,
@@ -601,7 +601,7 @@ fn assert_same<M: Model>(iface: &Interface<M>, what: &str, expected: &[Row], act
 
 /// What lives at byte `offset` of a serialized state of `M`.
 fn blob_field<M: Model>(offset: usize) -> String {
-    let guid_len = description::guid::<M>().len();
+    let guid_len = M::GUID.len();
     let payload = 22 + guid_len;
     if offset < payload {
         return format!("frame header byte {offset}");

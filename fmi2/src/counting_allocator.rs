@@ -93,9 +93,9 @@ pub fn allocations_while_stepping<M: crate::Model>(
     steps: u64,
 ) -> usize {
     use crate::Status;
-    let guid = crate::description::guid::<M>();
+    let guid = M::GUID;
     let logger = crate::Logger::silent();
-    let mut instance = crate::Instance::<M>::instantiate(Some(&guid), 1, None, logger)
+    let mut instance = crate::Instance::<M>::instantiate(Some(guid), 1, None, logger)
         .expect("instantiate with the FMU's own GUID");
     configure(&mut instance);
     assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);

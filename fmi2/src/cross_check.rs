@@ -12,7 +12,6 @@
 //! right-hand values at repeated times; discrete inputs held), and
 //! `math.isclose` with its default relative tolerance 1e-9.
 
-use crate::description::guid;
 use crate::loader::{Library, Slave};
 use crate::model::Model;
 use crate::variables::{Access, Causality, Variability};
@@ -173,7 +172,7 @@ pub struct Mismatch {
 /// of the reference bit for bit; returns the number of values compared.
 pub fn replay<M: Model>(library: &Path, case: &Case) -> Result<usize, String> {
     let lib = Library::load(library)?;
-    let slave = Slave::instantiate(&lib, "cross-check", &guid::<M>(), false)
+    let slave = Slave::instantiate(&lib, "cross-check", M::GUID, false)
         .map_err(|log| format!("fmi2Instantiate failed: {log:?}"))?;
     let variable = |name: &str| {
         M::VARIABLES

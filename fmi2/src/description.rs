@@ -449,6 +449,15 @@ pub fn check_generated_files<M: Model>(dir: &Path) -> Result<(), String> {
             ));
         }
     }
+    if !update && M::GUID != guid::<M>() {
+        return Err(format!(
+            "{} embeds the GUID {} but its table hashes to {}: rebuild (its build.rs reads \
+             the checked-in XML)",
+            M::MODEL_IDENTIFIER,
+            M::GUID,
+            guid::<M>()
+        ));
+    }
     Ok(())
 }
 

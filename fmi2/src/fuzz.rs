@@ -69,7 +69,6 @@
 //! [`FuzzConfig::max_accepted_step`] long (a legal step of 1e9 s would take
 //! hours of computation, by design).
 
-use crate::description;
 use crate::fmu_state;
 use crate::loader::{self, Api, Library, LogRecord, Slave};
 use crate::model::Model;
@@ -284,7 +283,7 @@ pub fn seed_from_env(default: u64) -> u64 {
 /// steps), e.g. as [`FuzzConfig::foreign_blobs`] of another FMU.
 pub fn state_blobs<O: Model>(library: &Path, n: usize) -> Vec<Vec<u8>> {
     let lib = Library::load(library).unwrap_or_else(|e| panic!("{e}"));
-    let s = Slave::instantiate(&lib, "blob-source", &description::guid::<O>(), false)
+    let s = Slave::instantiate(&lib, "blob-source", O::GUID, false)
         .unwrap_or_else(|log| panic!("fmi2Instantiate of {}: {log:?}", O::MODEL_IDENTIFIER));
     assert_eq!(s.initialize(), Status::Ok, "{:?}", s.take_log());
     let h = O::DEFAULT_EXPERIMENT.step_size;
@@ -847,7 +846,7 @@ struct Fuzzer<'l, M: Model> {
 
 impl<'l, M: Model> Fuzzer<'l, M> {
     fn new(lib: &'l Library, cfg: &'l FuzzConfig) -> Fuzzer<'l, M> {
-        let guid = description::guid::<M>();
+        let guid = M::GUID.to_string();
         let t = Table::new::<M>(cfg);
         let fresh = Self::fresh_snap(&t);
         let slave = Slave::instantiate(lib, NAMES[0], &guid, true)
@@ -3445,7 +3444,7 @@ fn payload_of(blob: &[u8]) -> Option<&[u8]> {
 
 /// The reference: a clean instance running the legal sequence.
 fn clean_run<M: Model>(lib: &Library, t: &Table, steps: u64) -> Vec<Vec<u64>> {
-    let s = Slave::instantiate(lib, "clean", &description::guid::<M>(), false)
+    let s = Slave::instantiate(lib, "clean", M::GUID, false)
         .unwrap_or_else(|log| panic!("fmi2Instantiate: {log:?}"));
     assert_eq!(s.initialize(), Status::Ok, "{:?}", s.take_log());
     let h = M::DEFAULT_EXPERIMENT.step_size;

@@ -2,7 +2,6 @@
 //! reference, stepping with exact time bookkeeping, and FMU state snapshots.
 //! Everything here is safe Rust; [`crate::ffi`] turns C arguments into slices.
 
-use crate::description;
 use crate::fmu_state::{self, StateError, StateReader, StateWriter};
 use crate::logger::Logger;
 use crate::model::{Model, Step, StepError, StepOutcome};
@@ -85,7 +84,6 @@ pub struct Instance<M: Model> {
     model: M,
     machine: MachineState,
     pub(crate) logger: Logger,
-    guid: String,
     resource_location: Option<String>,
     start_time: f64,
     stop_time: Option<f64>,
@@ -124,7 +122,7 @@ impl<M: Model> Instance<M> {
             ));
             return None;
         }
-        let expected = description::guid::<M>();
+        let expected = M::GUID;
         match guid {
             Some(g) if g == expected => {}
             other => {
@@ -141,7 +139,6 @@ impl<M: Model> Instance<M> {
             model: M::new(),
             machine: MachineState::Instantiated,
             logger,
-            guid: expected,
             resource_location,
             start_time: 0.0,
             stop_time: None,
@@ -712,11 +709,11 @@ impl<M: Model> Instance<M> {
         if s.initialized {
             s.model.save_state(&mut w);
         }
-        fmu_state::frame(&self.guid, M::STATE_VERSION, &w.into_bytes())
+        fmu_state::frame(M::GUID, M::STATE_VERSION, &w.into_bytes())
     }
 
     fn deserialize_snapshot(&self, blob: &[u8]) -> Result<Snapshot<M>, StateError> {
-        let payload = fmu_state::unframe(&self.guid, M::STATE_VERSION, blob)?;
+        let payload = fmu_state::unframe(M::GUID, M::STATE_VERSION, blob)?;
         let mut r = StateReader::new(payload);
         let code = r.u8("machine state")?;
         let machine = MachineState::from_code(code)

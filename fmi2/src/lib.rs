@@ -5,11 +5,14 @@
 //! provides the whole FMI 2.0 C ABI around it: the call-state machine, the
 //! logger, panic containment, value access by value reference, exact time
 //! bookkeeping, FMU state snapshots and their serialized form, the generated
-//! modelDescription.xml and documentation, and `.fmu` packaging.
+//! modelDescription.xml and documentation (feature `description`), and the
+//! build-time embedding of the checked-in GUID (`build_support`).
 //!
 //! It knows nothing about any particular model.
 
+pub mod build_support;
 pub mod counting_allocator;
+#[cfg(feature = "description")]
 pub mod description;
 mod export;
 pub mod ffi;

@@ -53,6 +53,12 @@ pub trait Model: Clone + Send + 'static {
     const DESCRIPTION: &'static str;
     /// Model version (the `version` attribute).
     const VERSION: &'static str;
+    /// The GUID of the checked-in `modelDescription/<id>.xml`, embedded at
+    /// build time (`build_support::embed_guid` in the model crate's build.rs):
+    /// `fmi2Instantiate` compares with it, so the binary needs neither the
+    /// XML generator nor the hash. The description test checks it equals the
+    /// generator's hash of the current table.
+    const GUID: &'static str;
     /// Version of the model part of the serialized FMU state; bump it when
     /// [`Model::save_state`] changes.
     const STATE_VERSION: u16;

@@ -144,8 +144,8 @@ struct ClosedLoop<'l> {
 impl<'l> ClosedLoop<'l> {
     fn new(controller_library: &'l Library, plant_library: &'l Library, case: &Case) -> Self {
         let controller = Stepper::<Fmu>::new(controller_library, case).slave;
-        let guid = fmi2::description::guid::<Plant>();
-        let plant = Slave::instantiate(plant_library, "plant", &guid, false)
+        let guid = Plant::GUID;
+        let plant = Slave::instantiate(plant_library, "plant", guid, false)
             .unwrap_or_else(|log| panic!("plant fmi2Instantiate failed: {log:?}"));
         let integers = [("wave_model", 0), ("current_model", 0), ("sea_state", 0)];
         for (name, value) in integers {

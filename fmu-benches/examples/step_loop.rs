@@ -12,7 +12,6 @@
 //! current sources' (give another to drive an older build).
 
 use fmi2::conformance::value_reference;
-use fmi2::description::guid;
 use fmi2::loader::{Library, Slave};
 use fmi2::{Model, Status};
 use fmu_controller::Controller;
@@ -27,8 +26,8 @@ fn drive<M: Model>(
     inputs: &[(&str, f64)],
 ) -> Result<(), String> {
     let library = Library::load(binary)?;
-    let guid = guid_override.map_or_else(guid::<M>, str::to_string);
-    let slave = Slave::instantiate(&library, "step-loop", &guid, false)
+    let guid = guid_override.unwrap_or(M::GUID);
+    let slave = Slave::instantiate(&library, "step-loop", guid, false)
         .map_err(|log| format!("fmi2Instantiate: {log:?}"))?;
     let sea_state = value_reference::<M>("sea_state");
     let expect = |what: &str, status: Status| {

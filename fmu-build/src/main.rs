@@ -200,13 +200,6 @@ fn build_binaries(
     Ok(dir.join(profile))
 }
 
-/// The `guid` attribute of a modelDescription.xml.
-fn guid_of(xml: &str) -> Option<&str> {
-    let start = xml.find(" guid=\"")? + 7;
-    let len = xml[start..].find('"')?;
-    Some(&xml[start..start + len])
-}
-
 /// The newest `GLIBC_x.y` symbol version a shared object needs (objdump -T).
 fn newest_glibc_version(binary: &Path) -> Result<Option<(u32, u32)>, String> {
     let output = Command::new("objdump")
@@ -328,7 +321,7 @@ fn package(
         .map_err(|e| format!("{id}.xml: {e}"))?;
     let html = String::from_utf8(read(root.join(format!("modelDescription/{id}.html")))?)
         .map_err(|e| format!("{id}.html: {e}"))?;
-    let guid = guid_of(&xml)
+    let guid = fmi2::build_support::guid_attribute(&xml)
         .ok_or_else(|| format!("{id}.xml has no guid attribute"))?
         .to_string();
 

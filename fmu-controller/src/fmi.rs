@@ -397,6 +397,7 @@ const DEG_PER_S2: DisplayUnit = DisplayUnit {
 
 impl Model for Controller {
     const MODEL_IDENTIFIER: &'static str = "AuvHeadingController";
+    const GUID: &'static str = include!(concat!(env!("OUT_DIR"), "/guid.rs"));
     const DESCRIPTION: &'static str =
         "Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order \
          ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)";

@@ -147,9 +147,9 @@ fn closed_loop(
         Library::load(controller).unwrap(),
         Library::load(plant).unwrap(),
     );
-    let guid = fmi2::description::guid::<Controller>();
+    let guid = Controller::GUID.to_string();
     let c = Slave::instantiate(&clib, "controller", &guid, false).unwrap();
-    let p = Slave::instantiate(&plib, "plant", &fmi2::description::guid::<Plant>(), false).unwrap();
+    let p = Slave::instantiate(&plib, "plant", Plant::GUID, false).unwrap();
     let cvr = abi::value_reference::<Controller>;
     let pvr = abi::value_reference::<Plant>;
     let (reference, heading, sea_state_c) = (

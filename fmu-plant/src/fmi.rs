@@ -440,6 +440,7 @@ static UNITS: &[Unit] = &[
 
 impl Model for Plant {
     const MODEL_IDENTIFIER: &'static str = "AuvHeadingPlant";
+    const GUID: &'static str = include!(concat!(env!("OUT_DIR"), "/guid.rs"));
     const DESCRIPTION: &'static str =
         "AUV heading subsystem (sway-yaw dynamics, rudder servo, heading sensor, sea-state waves and current) after \
          'Multi-strategy fusion based on sea state codes for AUV motion control', Eq. 11-15";
