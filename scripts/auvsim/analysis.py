@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import metrics, paper
-from .campaign import STEADY_START, Case, RunRecord, by_case
+from .campaign import STEADY_START, RunRecord, by_case
 
 #: Wave period of the paper-mode wave model, s (w0 = 0.8 rad/s).
 WAVE_PERIOD: float = metrics.WAVE_PERIOD

@@ -294,7 +294,7 @@ class ValueBlock:
                 raise TypeError(
                     f"{slave.model_identifier}.{name} is declared {declared}, expected {type_name}"
                 )
-        fmu = slave._require_fmu()
+        slave._require_fmu()  # a closed slave cannot have value blocks
         ctype, dtype = _BLOCK_TYPES[type_name]
         self.names: tuple[str, ...] = tuple(names)
         self.type_name: str = type_name
