@@ -38,3 +38,15 @@ pub fn embed_guid(model_identifier: &str) {
     std::fs::write(&out, format!("{guid:?}\n"))
         .unwrap_or_else(|e| panic!("{}: {e}", out.display()));
 }
+
+#[cfg(test)]
+mod tests {
+    use super::guid_attribute;
+
+    #[test]
+    fn the_guid_attribute_is_read_from_the_root_element() {
+        let xml = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"M\" guid=\"{1-2}\" x=\"y\">";
+        assert_eq!(guid_attribute(xml), Some("{1-2}"));
+        assert_eq!(guid_attribute("<fmiModelDescription/>"), None);
+    }
+}

@@ -210,15 +210,19 @@ fn newest_glibc_version(binary: &Path) -> Result<Option<(u32, u32)>, String> {
     if !output.status.success() {
         return Err(format!("objdump -T {} failed", binary.display()));
     }
-    let text = String::from_utf8_lossy(&output.stdout);
-    Ok(text
+    Ok(newest_glibc_in(&String::from_utf8_lossy(&output.stdout)))
+}
+
+/// The newest `GLIBC_x.y` in objdump's text (`GLIBC_2.2.5` counts as 2.2).
+fn newest_glibc_in(objdump: &str) -> Option<(u32, u32)> {
+    objdump
         .split(|c: char| c.is_whitespace() || c == '(' || c == ')')
         .filter_map(|word| word.strip_prefix("GLIBC_"))
         .filter_map(|version| {
             let mut parts = version.split('.').map(|p| p.parse::<u32>().ok());
             Some((parts.next()??, parts.next().flatten().unwrap_or(0)))
         })
-        .max())
+        .max()
 }
 
 /// The Windows probe that instantiates a DLL with a GUID under Wine.
@@ -426,5 +430,31 @@ fn main() -> ExitCode {
             eprintln!("fmu-build: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_newest_glibc_version_is_found_in_objdump_output() {
+        let text = "0000 DF *UND* 0000 (GLIBC_2.2.5) memcpy\n\
+                    0000 DF *UND* 0000 (GLIBC_2.14) memcpy\n\
+                    0000 DF *UND* 0000 (GLIBC_2.3.4) __sprintf_chk\n\
+                    0000 DF *UND* 0000  GLIBC_PRIVATE __libc_x\n";
+        assert_eq!(newest_glibc_in(text), Some((2, 14)));
+        assert_eq!(newest_glibc_in("no versions"), None);
+        assert!(Some((2, 34)) > Some(OLDEST_GLIBC));
+    }
+
+    #[test]
+    fn platforms_name_their_folders_and_files() {
+        assert_eq!(Platform::parse("win64"), Ok(Platform::Win64));
+        assert!(Platform::parse("darwin64").is_err());
+        assert_eq!(Platform::Win64.archive_path("M"), "binaries/win64/M.dll");
+        assert_eq!(Platform::Linux64.archive_path("M"), "binaries/linux64/M.so");
+        assert_eq!(Platform::Native.cargo_file("fmu-plant"), "libfmu_plant.so");
+        assert_eq!(Platform::Win64.cargo_file("fmu-plant"), "fmu_plant.dll");
     }
 }
