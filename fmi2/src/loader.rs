@@ -279,20 +279,9 @@ impl<'l> Slave<'l> {
 
     /// setup (start 0, no stop time), enter and exit initialization.
     pub fn initialize(&self) -> Status {
-        // SAFETY: live component.
-        unsafe {
-            let s1 = status((self.api.setup_experiment)(
-                self.component,
-                0,
-                0.0,
-                0.0,
-                0,
-                0.0,
-            ));
-            let s2 = status((self.api.enter_initialization_mode)(self.component));
-            let s3 = status((self.api.exit_initialization_mode)(self.component));
-            s1.worst(s2).worst(s3)
-        }
+        let setup = self.setup_experiment(None, 0.0, None);
+        let enter = self.enter_initialization_mode();
+        setup.worst(enter).worst(self.exit_initialization_mode())
     }
 
     /// `fmi2SetupExperiment` with an optional tolerance and stop time.
