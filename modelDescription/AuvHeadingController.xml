@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{5efd34e8-8726-c2ce-e0e4-2cad343c6ab0}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{f2218e81-302f-44cb-20f1-9839d341e1ac}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AuvHeadingController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -89,7 +89,7 @@
     <ScalarVariable name="disturbance_estimate" valueReference="10" description="ESO extended state z3: with eso_model_assisted the yaw acceleration the nominal model does not explain (psi'' = z3 + f0 + b0 delta), else the total disturbance (psi'' = z3 + b0 delta)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="sea_state_used" valueReference="11" description="Sea-state code in force: the input, or the estimate when the input is -1" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="sea_state_used" valueReference="11" description="Sea-state code in force: the input, or the estimate when the input is -1 (-1 until the estimator has one)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="switch_count" valueReference="12" description="Number of strategy switches since the start" causality="output" variability="discrete" initial="calculated">
@@ -188,6 +188,12 @@
     <ScalarVariable name="foadrc_mu" valueReference="135" description="Order mu of the fractional derivative D^mu" causality="parameter" variability="fixed">
       <Real unit="1" min="0" max="1" start="0.3"/>
     </ScalarVariable>
+    <ScalarVariable name="foadrc_rate_band" valueReference="138" description="Rate error up to which FOADRC's D^mu term is linear (beyond it the error grows with foadrc_rate_exponent)" causality="parameter" variability="fixed">
+      <Real unit="rad/s" displayUnit="deg/s" min="1e-9" start="0.017453292519943295"/>
+    </ScalarVariable>
+    <ScalarVariable name="foadrc_rate_exponent" valueReference="139" description="Exponent of FOADRC's rate error beyond foadrc_rate_band (1: the linear law of Eq. 20 throughout)" causality="parameter" variability="fixed">
+      <Real unit="1" min="1" max="5" start="2"/>
+    </ScalarVariable>
     <ScalarVariable name="foadrc_memory" valueReference="136" description="Grunwald-Letnikov memory L in samples (ring buffer allocated at initialization)" causality="parameter" variability="fixed">
       <Integer min="1" max="100000" start="1000"/>
     </ScalarVariable>
@@ -242,6 +248,9 @@
     <ScalarVariable name="transfer_time" valueReference="159" description="Time constant of the bumpless-transfer offset after a switch" causality="parameter" variability="fixed">
       <Real unit="s" min="1e-6" start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="switch_agreement" valueReference="171" description="Largest difference between the rudder sent and the new law's command at the moment of a switch (the switch waits for it)" causality="parameter" variability="fixed">
+      <Real unit="rad" displayUnit="deg" min="0" start="0.008726646259971648"/>
+    </ScalarVariable>
     <ScalarVariable name="schedule_code_0" valueReference="160" description="Strategy the fusion prefers at sea-state code 0 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
@@ -258,33 +267,42 @@
       <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_5" valueReference="165" description="Strategy the fusion prefers at sea-state code 5 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="2"/>
+      <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_6" valueReference="166" description="Strategy the fusion prefers at sea-state code 6 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="2"/>
+      <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_7" valueReference="167" description="Strategy the fusion prefers at sea-state code 7 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="2"/>
+      <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_8" valueReference="168" description="Strategy the fusion prefers at sea-state code 8 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="2"/>
+      <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_9" valueReference="169" description="Strategy the fusion prefers at sea-state code 9 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="2"/>
+      <Integer min="1" max="3" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="schedule_undecided" valueReference="170" description="Strategy the fusion runs while the sea state is unknown and its estimate cannot yet decide (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
+      <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="estimator_disturbance_per_hs" valueReference="180" description="RMS wave yaw acceleration per metre of Hs (default 0.89 wave_gain / (I_z - N_rdot) of the default plant, as measured through the model-assisted ESO)" causality="parameter" variability="fixed">
       <Real unit="rad/(s2.m)" min="1e-12" start="0.009924653405666065"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_averaging_time" valueReference="181" description="Time constant of the disturbance mean-square average" causality="parameter" variability="fixed">
-      <Real unit="s" min="0.001" start="40"/>
+    <ScalarVariable name="estimator_averaging_time" valueReference="181" description="Shortest record that gives an estimate, and time constant of the recent average that detects a sea change" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.001" start="25"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_rise_margin" valueReference="182" description="Relative margin above a code boundary before the estimated code rises" causality="parameter" variability="fixed">
-      <Real unit="1" min="0" start="0.05"/>
+    <ScalarVariable name="estimator_record_time" valueReference="185" description="Longest record of the disturbance index; older data are forgotten exponentially" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.001" start="150"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_fall_margin" valueReference="184" description="Relative margin below a code boundary before the estimated code falls" causality="parameter" variability="fixed">
-      <Real unit="1" min="0" max="0.99" start="0.2"/>
+    <ScalarVariable name="estimator_correlation_time" valueReference="186" description="Integral correlation time of the squared index: a record of T s scatters by 0.5 sqrt(correlation_time / T) in log Hs (14 s for the default waves)" causality="parameter" variability="fixed">
+      <Real unit="s" min="0" start="14"/>
     </ScalarVariable>
-    <ScalarVariable name="estimator_hold_time" valueReference="183" description="How long the estimate must stay past a boundary before the code changes" causality="parameter" variability="fixed">
+    <ScalarVariable name="estimator_confidence" valueReference="187" description="Half-width of the estimated code interval in scatters; the fusion acts once every code in it schedules one strategy" causality="parameter" variability="fixed">
+      <Real unit="1" min="0" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator_change_ratio" valueReference="188" description="Ratio of the recent (estimator_averaging_time) to the recorded Hs, either way, that marks a sea change and restarts the record" causality="parameter" variability="fixed">
+      <Real unit="1" min="1" start="1.6"/>
+    </ScalarVariable>
+    <ScalarVariable name="estimator_hold_time" valueReference="183" description="How long a sea change, or a measured wave height's new code, must persist before it counts" causality="parameter" variability="fixed">
       <Real unit="s" min="0" start="8"/>
     </ScalarVariable>
     <ScalarVariable name="manoeuvre_filter_time" valueReference="190" description="Time constant of each of the two low-pass stages that remove the wave band from the heading error and yaw rate" causality="parameter" variability="fixed">

@@ -7,7 +7,8 @@ the report runs 10. With 3 seeds the seed-mean peak scatters by about 10 %
 (the ratio criterion has 20 % of margin when the fusion runs the scheduled
 law, as with the code told it does throughout), and the offset criterion is per seed
 either way. The cases listed in KNOWN_FAILURES miss a criterion on these
-seeds (12 of 76, all but one with the code unknown); they are strict
+seeds (3 of 76: PID's wandering mean at code 2, and PID's settling at code 0 after a
+170 deg step with the code unknown); they are strict
 expected failures, so a fix shows up as a failure to be moved out of the
 list. Their causes are in docs/controller.md, "What the manoeuvre matrix
 still shows".
@@ -28,18 +29,14 @@ SEEDS = range(1, 4)
 
 #: Fusion cases that miss a criterion on seeds 1-3, and why (docs/controller.md,
 #: "What the manoeuvre matrix still shows").
-_EARLY_ESTIMATE = ("with the code unknown the estimate, 40 s of the wave index after the vehicle first holds, "
-                   "scatters by about 25 %: a code too low (ADRC at sea state 4) or, at sea state 5, code 4 "
-                   "first (FOADRC) and a second switch to code 5's ADRC when it corrects itself")
+_PID_WANDER = ("PID (scheduled at code 2) keeps a 30 s mean of 0.06-0.07 deg on its worst seed, 0.05 allowed; "
+               "PID alone does the same: its error's 10 s means wander by +-0.1-0.3 deg with either sign")
 KNOWN_FAILURES: dict[str, str] = {
-    "zigzag/SS2/fusion told": "PID (scheduled at code 2) keeps a 30 s mean of 0.07 deg after the zag, 0.05 allowed",
-    "zigzag/SS2/fusion unknown": "PID (the estimate's code 2) keeps a 30 s mean of 0.07 deg after the zag",
-    **{label: _EARLY_ESTIMATE for label in (
-        "step8/SS4/fusion unknown", "step8/SS5/fusion unknown", "step30/SS4/fusion unknown",
-        "step30/SS5/fusion unknown", "step90/SS5/fusion unknown", "step170/SS5/fusion unknown",
-        "north/SS5/fusion unknown", "zigzag/SS4/fusion unknown", "zigzag/SS5/fusion unknown")},
-    "sea_change_to_4/SS1/fusion unknown": "FOADRC, chosen once the estimate reaches code 4 after the turn, falls into "
-                                          "the rate-limited rudder oscillation on seed 1 (peak 11 deg)",
+    "zigzag/SS2/fusion told": _PID_WANDER,
+    "zigzag/SS2/fusion unknown": _PID_WANDER,
+    "step170/SS0/fusion unknown": "the vehicle holds about 45 s after the step, the estimate decides PID 25 s later, "
+                                  "and PID, settling after it takes over, is at 1.4 x PID alone when the window opens "
+                                  "(0.011 against 0.008 deg, at the heading sensor's noise floor)",
 }
 
 CASES = mv.matrix_cases()
@@ -90,16 +87,17 @@ def test_every_fixed_law_holds_every_manoeuvre_up_to_sea_state_4(matrix: tuple[d
                 assert r.told_window.peak < 6.0 and abs(r.told_window.mean) < 1.0, (r.case.label, r.seed, r.told_window)
 
 
-def test_foadrc_falls_into_the_rudder_rate_oscillation_at_sea_state_5(matrix: tuple[dict, list[mv.Verdict]]) -> None:
-    """Why the default schedule uses ADRC from code 5: after a turn at sea
-    state 5 FOADRC's stiff feedback drives the 30 deg/s rudder into a
-    sustained +-25 deg oscillation on some seeds, ADRC's does not."""
+def test_foadrc_holds_sea_state_5_after_turns_better_than_adrc(matrix: tuple[dict, list[mv.Verdict]]) -> None:
+    """Why the default schedule uses FOADRC from code 4 on: with its rate
+    error shaped beyond 1 deg/s, FOADRC no longer locks the 30 deg/s rudder
+    into a relay oscillation at sea state 5 (its linear law did, with peaks
+    of 10-24 deg), and holds the heading better than ADRC there."""
     groups, _ = matrix
-    foadrc = [r.told_window.peak for (n, c, s, _), runs in groups.items() for r in runs
-              if c == 5 and s == "FOADRC" and n in ("step30", "step90", "step170")]
-    adrc = [r.told_window.peak for (n, c, s, _), runs in groups.items() for r in runs
-            if c == 5 and s == "ADRC" and n in ("step30", "step90", "step170")]
-    assert max(foadrc) > 10.0 and max(adrc) < 5.0, (max(foadrc), max(adrc))
+    def peaks(strategy: str) -> list[float]:
+        return [r.told_window.peak for (n, c, s, _), runs in groups.items() for r in runs
+                if c == 5 and s == strategy and n in ("step30", "step90", "step170")]
+    foadrc, adrc = peaks("FOADRC"), peaks("ADRC")
+    assert max(foadrc) < 5.0 and np.mean(foadrc) < np.mean(adrc), (max(foadrc), np.mean(foadrc), np.mean(adrc))
 
 
 # ------------------------------------------------------------------------
@@ -112,7 +110,7 @@ def test_windows_follow_the_slowest_arranged_transient_and_the_estimator() -> No
         legs = np.abs(np.diff([0.0] + [h for _, h in m.changes]))
         largest = float(legs.max()) if m.name != "north" else 20.0
         assert m.steady_start >= m.last_change + 2.0 * math.sqrt(largest / 0.27) + 15.0
-        assert m.steady_start_unknown >= m.last_change + 40.0 + mv.ESTIMATOR_SETTLING
+        assert m.steady_start_unknown >= m.last_change + 40.0 + mv.FIRST_ESTIMATE
         assert m.stop_time == m.steady_start_unknown + mv.STEADY_LENGTH
 
 
@@ -122,11 +120,11 @@ def test_the_turn_through_north_goes_the_short_way() -> None:
     assert mv.MANOEUVRES["north"].initial_heading_deg == 350.0
 
 
-def test_the_estimator_settling_constant_matches_the_fmu(controller_fmu: Path) -> None:
+def test_the_first_estimate_constant_matches_the_fmu(controller_fmu: Path) -> None:
     from fmpy import read_model_description
 
     start = {v.name: v.start for v in read_model_description(str(controller_fmu)).modelVariables}
-    assert mv.ESTIMATOR_SETTLING == float(start["estimator_averaging_time"]) + float(start["estimator_hold_time"])
+    assert mv.FIRST_ESTIMATE == float(start["estimator_averaging_time"])
 
 
 def test_the_matrix_has_every_case_once() -> None:

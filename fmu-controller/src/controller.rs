@@ -87,6 +87,10 @@ pub struct SiParams {
     pub adrc_epsilon: f64,
     /// FOADRC TD acceleration r, rad/s^2.
     pub foadrc_td_acceleration: f64,
+    /// FOADRC rate error's linear band, rad/s.
+    pub foadrc_rate_band: f64,
+    /// Largest command difference at a switch, rad.
+    pub switch_agreement: f64,
     /// Nonlinear ESO fal linear zone, rad.
     pub eso_epsilon: f64,
     /// Servo-model rate limit, rad/s.
@@ -129,12 +133,15 @@ impl Default for ControllerParams {
         let actuator = ActuatorModel::default();
         let estimator = EstimatorParams::default();
         let manoeuvre = ManoeuvreParams::default();
+        let switching = SwitchingParams::default();
         let mut params = ControllerParams {
             strategy: strategy::FUSION,
             si: SiParams {
                 adrc_td_acceleration: adrc.td_acceleration.to_radians(),
                 adrc_epsilon: adrc.nlsef.epsilon.to_radians(),
                 foadrc_td_acceleration: foadrc.td_acceleration.to_radians(),
+                foadrc_rate_band: foadrc.rate_band.to_radians(),
+                switch_agreement: switching.agreement.to_radians(),
                 eso_epsilon: eso.epsilon.to_radians(),
                 actuator_rate_limit: actuator.rate_limit.to_radians(),
                 disturbance_per_hs: estimator.disturbance_per_hs.to_radians(),
@@ -161,7 +168,7 @@ impl Default for ControllerParams {
                 tau,
             },
             cost_window: 1000,
-            switching: SwitchingParams::default(),
+            switching,
             manoeuvre,
             estimator,
         };
@@ -177,6 +184,8 @@ impl ControllerParams {
         self.laws.adrc.td_acceleration = si.adrc_td_acceleration.to_degrees();
         self.laws.adrc.nlsef.epsilon = si.adrc_epsilon.to_degrees();
         self.laws.foadrc.td_acceleration = si.foadrc_td_acceleration.to_degrees();
+        self.laws.foadrc.rate_band = si.foadrc_rate_band.to_degrees();
+        self.switching.agreement = si.switch_agreement.to_degrees();
         self.eso.epsilon = si.eso_epsilon.to_degrees();
         self.laws.eso = self.eso.gains();
         self.laws.actuator.rate_limit = si.actuator_rate_limit.to_degrees();
@@ -299,17 +308,50 @@ impl RealLoop {
     }
 }
 
+/// See [`Controller::scheduled`] (a function of the parts, for use while
+/// the loop state is borrowed).
+fn scheduled_strategy(
+    sea_state: i32,
+    estimator: &SeaStateEstimator,
+    switching: &SwitchingParams,
+) -> Option<i32> {
+    if sea_state >= 0 {
+        return Some(switching.preferred(sea_state));
+    }
+    match estimator.interval() {
+        // Nothing known (yet, or since a sea change): the undecided law.
+        None => Some(switching.undecided),
+        // One strategy for every code the sea may have, or, between two,
+        // the law in force stays.
+        Some((low, high)) => switching.common(low, high),
+    }
+}
+
 impl Controller {
     pub fn is_fusion(&self) -> bool {
         self.params.strategy == strategy::FUSION
     }
 
-    fn code_for(&self, estimated: i32) -> i32 {
+    /// The sea-state code in force: told, or the estimator's (-1 before its
+    /// first estimate).
+    fn code(&self) -> i32 {
         if self.inputs.sea_state >= 0 {
             self.inputs.sea_state
         } else {
-            estimated
+            self.estimator.code
         }
+    }
+
+    /// The strategy the sea state asks for: the told code's, the one every
+    /// code of the estimator's interval schedules, or the undecided law
+    /// before the first estimate and after a sea change; None while the
+    /// interval spans two strategies (the law in force stays).
+    fn scheduled(&self) -> Option<i32> {
+        scheduled_strategy(
+            self.inputs.sea_state,
+            &self.estimator,
+            &self.params.switching,
+        )
     }
 
     /// Build every law and observer for the current parameters and start on
@@ -326,9 +368,9 @@ impl Controller {
         let psi_deg = self.heading.value().to_degrees();
         self.real = RealLoop::new(&p.laws, psi_deg);
         self.estimator = SeaStateEstimator::new(&p.estimator, p.laws.h);
-        let code = self.code_for(0);
+        let code = self.code();
         let active = if self.is_fusion() {
-            p.switching.preferred(code)
+            self.scheduled().unwrap_or(p.switching.undecided)
         } else {
             p.strategy
         };
@@ -387,18 +429,13 @@ impl Controller {
         let holding = self
             .manoeuvre
             .holding(&p.manoeuvre, target_deg - real.eso.z1, real.eso.z2);
-        let estimated = self.estimator.update(
+        self.estimator.update(
             &p.estimator,
             disturbance,
             self.inputs.wave_height,
             holding,
             h,
         );
-        let code = if self.inputs.sea_state >= 0 {
-            self.inputs.sea_state
-        } else {
-            estimated
-        };
 
         let fusion = p.strategy == strategy::FUSION;
         let runs = |s: i32| fusion || p.strategy == s;
@@ -446,11 +483,13 @@ impl Controller {
             }
             let previous = self.outputs.rudder_command.to_degrees();
             let saturated = previous.abs() >= limit || applied.abs() >= laws.actuator.limit;
+            let scheduled =
+                scheduled_strategy(self.inputs.sea_state, &self.estimator, &p.switching);
             let seen = Observation {
                 costs,
-                code,
+                preferred: scheduled.unwrap_or(self.supervisor.active),
                 saturated,
-                settled: holding && (self.inputs.sea_state >= 0 || !self.estimator.warming_up()),
+                settled: holding && scheduled.is_some(),
                 commands,
                 output: previous,
             };
@@ -464,6 +503,13 @@ impl Controller {
         };
         let offset = if fusion { self.supervisor.offset } else { 0.0 };
         let command = (commands[(active - 1) as usize] + offset).clamp(-limit, limit);
+        if fusion && active != PID && holding {
+            // PID carries a steady rudder in its integral, not in an observer
+            // as ADRC and FOADRC do: while another law drives, the integral
+            // tracks the rudder sent, so a switch to PID finds it charged.
+            real.pid
+                .track(&laws.pid, (command - commands[0]).to_radians(), h);
+        }
         real.applied = laws.actuator.advance(applied, command, h);
 
         self.disturbance = disturbance;
@@ -472,7 +518,7 @@ impl Controller {
         self.outputs.active_strategy = active;
         self.outputs.heading_error = target - y;
         self.outputs.disturbance_estimate = real.eso.z3.to_radians();
-        self.outputs.sea_state_used = code;
+        self.outputs.sea_state_used = self.code();
         self.outputs.switch_count = self.supervisor.switch_count;
         self.outputs.estimated_wave_height = self.estimator.hs;
         switch
@@ -612,6 +658,7 @@ impl Controller {
             s.since_switch,
             s.switch_count as f64,
             s.offset,
+            s.waiting,
         ]);
         let m = &self.manoeuvre;
         out.extend(m.error.stages.iter().chain(&m.rate.stages));
@@ -669,10 +716,11 @@ impl Controller {
         s.since_switch = c.next()?;
         s.switch_count = c.code(0, i32::MAX)?;
         s.offset = c.next()?;
+        s.waiting = c.next()?;
         let m = &mut self.manoeuvre;
         c.fill(&mut m.error.stages)?;
         c.fill(&mut m.rate.stages)?;
-        let mut estimator = [0.0; 10];
+        let mut estimator = [0.0; SeaStateEstimator::FIELDS];
         c.fill(&mut estimator)?;
         self.estimator.import(&estimator)?;
         self.disturbance = c.next()?;

@@ -71,7 +71,7 @@ static VARIABLES: &[V] = &[
         .display_unit("deg/s2")
         .describe("ESO extended state z3: with eso_model_assisted the yaw acceleration the nominal model does not explain (psi'' = z3 + f0 + b0 delta), else the total disturbance (psi'' = z3 + b0 delta)"),
     V::integer(11, "sea_state_used", |c| c.outputs.sea_state_used)
-        .describe("Sea-state code in force: the input, or the estimate when the input is -1"),
+        .describe("Sea-state code in force: the input, or the estimate when the input is -1 (-1 until the estimator has one)"),
     V::integer(12, "switch_count", |c| c.outputs.switch_count)
         .describe("Number of strategy switches since the start"),
     V::real(13, "estimated_wave_height", |c| c.outputs.estimated_wave_height)
@@ -227,6 +227,17 @@ static VARIABLES: &[V] = &[
         .unit("1")
         .range(0.0, 1.0)
         .describe("Order mu of the fractional derivative D^mu"),
+    V::real(138, "foadrc_rate_band", |c| c.params.si.foadrc_rate_band)
+        .parameter_real(|c, x| c.params.si.foadrc_rate_band = x)
+        .unit("rad/s")
+        .display_unit("deg/s")
+        .min(1e-9)
+        .describe("Rate error up to which FOADRC's D^mu term is linear (beyond it the error grows with foadrc_rate_exponent)"),
+    V::real(139, "foadrc_rate_exponent", |c| c.params.laws.foadrc.rate_exponent)
+        .parameter_real(|c, x| c.params.laws.foadrc.rate_exponent = x)
+        .unit("1")
+        .range(1.0, 5.0)
+        .describe("Exponent of FOADRC's rate error beyond foadrc_rate_band (1: the linear law of Eq. 20 throughout)"),
     V::integer(136, "foadrc_memory", |c| c.params.laws.foadrc.memory as i32)
         .parameter_integer(|c, x| c.params.laws.foadrc.memory = x as usize)
         .range(1.0, 100000.0)
@@ -316,6 +327,12 @@ static VARIABLES: &[V] = &[
         .unit("s")
         .min(1e-6)
         .describe("Time constant of the bumpless-transfer offset after a switch"),
+    V::real(171, "switch_agreement", |c| c.params.si.switch_agreement)
+        .parameter_real(|c, x| c.params.si.switch_agreement = x)
+        .unit("rad")
+        .display_unit("deg")
+        .min(0.0)
+        .describe("Largest difference between the rudder sent and the new law's command at the moment of a switch (the switch waits for it)"),
     schedule_row!(160, "schedule_code_0", 0),
     schedule_row!(161, "schedule_code_1", 1),
     schedule_row!(162, "schedule_code_2", 2),
@@ -326,6 +343,10 @@ static VARIABLES: &[V] = &[
     schedule_row!(167, "schedule_code_7", 7),
     schedule_row!(168, "schedule_code_8", 8),
     schedule_row!(169, "schedule_code_9", 9),
+    V::integer(170, "schedule_undecided", |c| c.params.switching.undecided)
+        .parameter_integer(|c, x| c.params.switching.undecided = x)
+        .range(1.0, 3.0)
+        .describe("Strategy the fusion runs while the sea state is unknown and its estimate cannot yet decide (1 PID, 2 ADRC, 3 FOADRC)"),
     // Sea-state estimation (sea_state = -1)
     V::real(180, "estimator_disturbance_per_hs", |c| c.params.si.disturbance_per_hs)
         .parameter_real(|c, x| c.params.si.disturbance_per_hs = x)
@@ -336,22 +357,32 @@ static VARIABLES: &[V] = &[
         .parameter_real(|c, x| c.params.estimator.averaging_time = x)
         .unit("s")
         .min(1e-3)
-        .describe("Time constant of the disturbance mean-square average"),
-    V::real(182, "estimator_rise_margin", |c| c.params.estimator.rise_margin)
-        .parameter_real(|c, x| c.params.estimator.rise_margin = x)
+        .describe("Shortest record that gives an estimate, and time constant of the recent average that detects a sea change"),
+    V::real(185, "estimator_record_time", |c| c.params.estimator.record_time)
+        .parameter_real(|c, x| c.params.estimator.record_time = x)
+        .unit("s")
+        .min(1e-3)
+        .describe("Longest record of the disturbance index; older data are forgotten exponentially"),
+    V::real(186, "estimator_correlation_time", |c| c.params.estimator.correlation_time)
+        .parameter_real(|c, x| c.params.estimator.correlation_time = x)
+        .unit("s")
+        .min(0.0)
+        .describe("Integral correlation time of the squared index: a record of T s scatters by 0.5 sqrt(correlation_time / T) in log Hs (14 s for the default waves)"),
+    V::real(187, "estimator_confidence", |c| c.params.estimator.confidence)
+        .parameter_real(|c, x| c.params.estimator.confidence = x)
         .unit("1")
         .min(0.0)
-        .describe("Relative margin above a code boundary before the estimated code rises"),
-    V::real(184, "estimator_fall_margin", |c| c.params.estimator.fall_margin)
-        .parameter_real(|c, x| c.params.estimator.fall_margin = x)
+        .describe("Half-width of the estimated code interval in scatters; the fusion acts once every code in it schedules one strategy"),
+    V::real(188, "estimator_change_ratio", |c| c.params.estimator.change_ratio)
+        .parameter_real(|c, x| c.params.estimator.change_ratio = x)
         .unit("1")
-        .range(0.0, 0.99)
-        .describe("Relative margin below a code boundary before the estimated code falls"),
+        .min(1.0)
+        .describe("Ratio of the recent (estimator_averaging_time) to the recorded Hs, either way, that marks a sea change and restarts the record"),
     V::real(183, "estimator_hold_time", |c| c.params.estimator.hold_time)
         .parameter_real(|c, x| c.params.estimator.hold_time = x)
         .unit("s")
         .min(0.0)
-        .describe("How long the estimate must stay past a boundary before the code changes"),
+        .describe("How long a sea change, or a measured wave height's new code, must persist before it counts"),
     // When the vehicle holds its heading (the fusion switches only then)
     V::real(190, "manoeuvre_filter_time", |c| c.params.manoeuvre.filter_time)
         .parameter_real(|c, x| c.params.manoeuvre.filter_time = x)
@@ -402,7 +433,7 @@ impl Model for Controller {
         "Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order \
          ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const STATE_VERSION: u16 = 3;
+    const STATE_VERSION: u16 = 4;
     const VARIABLES: &'static [Variable<Self>] = VARIABLES;
     const UNITS: &'static [Unit] = UNITS;
     const DOCUMENTATION_HTML: &'static str = include_str!("documentation.html");

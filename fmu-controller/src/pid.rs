@@ -63,6 +63,23 @@ impl Pid {
     }
 }
 
+/// Time constant with which an inactive PID's integral follows the rudder
+/// another law sends, s: slower than the waves (8 s period), faster than the
+/// minute a hold lasts before the fusion may switch.
+pub const TRACKING_TIME: f64 = 10.0;
+
+impl Pid {
+    /// Tracking mode for bumpless transfer (an inactive PID): move the
+    /// integral so that the command approaches the one sent, short by
+    /// `difference` (rad), with [`TRACKING_TIME`]. No-op without an integral.
+    #[inline]
+    pub fn track(&mut self, gains: &PidGains, difference: f64, h: f64) {
+        if gains.ki != 0.0 {
+            self.integral += difference * h / (gains.ki * TRACKING_TIME);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -95,5 +112,17 @@ mod tests {
             pid.update(&g, 0.01, 0.0, 0.01, true);
         }
         assert!((pid.integral - 0.01).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tracking_charges_the_integral_to_the_rudder_sent() {
+        let g = PidGains::default();
+        let mut pid = Pid::default();
+        let sent = 0.05;
+        for _ in 0..10_000 {
+            let own = pid.update(&g, 0.0, 0.0, 0.01, false);
+            pid.track(&g, sent - own, 0.01);
+        }
+        assert!((pid.update(&g, 0.0, 0.0, 0.01, false) - sent).abs() < 1e-4);
     }
 }

@@ -7,10 +7,24 @@
 //! exponentially, and the RMS converted to a significant wave height with the
 //! calibration `disturbance_per_hs` (RMS yaw acceleration per metre of Hs).
 //! A wave-height measurement, when given (>= 0), replaces that estimate.
-//! The code is the nearest representative Hs of paper Table 2 (log scale),
-//! changed only when the estimate stays past the boundary by a relative
-//! margin (hysteresis) for a hold time. Output-referred indices (heading error RMS, z3 RMS)
-//! depend on the active controller and flip-flop; this one does not.
+//! The code is the nearest representative Hs of paper Table 2 (log scale).
+//! Output-referred indices (heading error RMS, z3 RMS) depend on the active
+//! controller and flip-flop; this one does not.
+//!
+//! How sure the estimate is matters more than the estimate. The wave index
+//! is narrow-band (the default sea's wave groups last about 1 / (lambda w0)
+//! = 12.5 s), so a record of T seconds holds only about T / 14 independent
+//! samples: over 40 s the estimated Hs scatters by 27 % (log standard
+//! deviation), over 200 s by 13 %, while the boundaries around code 4 are
+//! 29 % and 24 % away from its representative 2 m. A fixed-length average
+//! therefore reads a neighbouring code every so often however long it runs,
+//! and each misreading was a strategy switch. Here the record grows while
+//! the vehicle holds its heading (up to `record_time`), its scatter is
+//! `0.5 sqrt(correlation_time / T)`, and [`SeaStateEstimator::interval`]
+//! gives the codes within `confidence` of those scatters: the fusion acts
+//! only once the whole interval schedules one strategy. A sea change shows
+//! as a short recent average that leaves the record by `change_ratio`; the
+//! record then starts again.
 
 /// Representative Hs per code (the plant's defaults; Table 2 ranges), m.
 pub const REPRESENTATIVE_HS: [f64; 10] = [0.0, 0.1, 0.3, 1.0, 2.0, 3.25, 5.0, 7.5, 11.5, 16.0];
@@ -38,18 +52,21 @@ pub struct EstimatorParams {
     /// m. Default: G_N / (I_z - N_rdot) of the default plant (3.7 / 331.8
     /// rad/s^2 per m) times [`INDEX_CALIBRATION`].
     pub disturbance_per_hs: f64,
-    /// Time constant of the mean-square average, s.
+    /// The shortest record that gives an estimate, and the time constant of
+    /// the recent average that detects a sea change, s.
     pub averaging_time: f64,
-    /// Relative margin above a boundary before the code rises (0.05: a
-    /// 40 s average of a weak sea-state 4 record on seed 3 reads 1.45-1.5 m,
-    /// under 1.1 x the 1.41 m boundary for 20 % of the time).
-    pub rise_margin: f64,
-    /// Relative margin below a boundary before the code falls. Larger than
-    /// the rise margin: keeping too weak a controller in a rising sea costs
-    /// more than a stronger one in a calming sea, and the index scatters by
-    /// about 20 % over a minute.
-    pub fall_margin: f64,
-    /// How long the estimate must stay past the boundary, s.
+    /// The longest record: older data are forgotten exponentially, s.
+    pub record_time: f64,
+    /// Integral correlation time of the squared index, s: a record of T
+    /// seconds scatters by `0.5 sqrt(correlation_time / T)` in log Hs.
+    pub correlation_time: f64,
+    /// Width of the code interval, in those scatters.
+    pub confidence: f64,
+    /// Ratio of the recent to the recorded Hs (either way) that marks a sea
+    /// change.
+    pub change_ratio: f64,
+    /// How long a sea change (or a measured wave height's new code) must
+    /// persist before it counts, s.
     pub hold_time: f64,
     /// Centre of the band-pass, rad/s (the wave band).
     pub band_center: f64,
@@ -64,22 +81,15 @@ pub struct EstimatorParams {
 /// ADRC, 0.983 under FOADRC, so 0.92 x 0.97.
 pub const INDEX_CALIBRATION: f64 = 0.89;
 
-impl EstimatorParams {
-    /// How long the estimated code needs at most to reach a steady sea's
-    /// code once the vehicle holds its heading: one averaging time of
-    /// warm-up, then the hold time.
-    pub fn settling_time(&self) -> f64 {
-        self.averaging_time + self.hold_time
-    }
-}
-
 impl Default for EstimatorParams {
     fn default() -> Self {
         EstimatorParams {
             disturbance_per_hs: INDEX_CALIBRATION * (3.7f64 / 331.8).to_degrees(),
-            averaging_time: 40.0,
-            rise_margin: 0.05,
-            fall_margin: 0.2,
+            averaging_time: 25.0,
+            record_time: 150.0,
+            correlation_time: 14.0,
+            confidence: 2.0,
+            change_ratio: 1.6,
             hold_time: 8.0,
             band_center: 0.8,
             band_quality: 0.5,
@@ -122,21 +132,48 @@ impl BandPass {
     }
 }
 
+/// A mean square that starts as the plain running mean and, once `limit`
+/// samples are in, forgets exponentially with weight 1 / `limit`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct MeanSquare {
+    value: f64,
+    /// Samples in, up to the limit.
+    samples: f64,
+}
+
+impl MeanSquare {
+    #[inline]
+    fn add(&mut self, square: f64, limit: f64) {
+        if self.samples < limit {
+            self.samples += 1.0;
+        }
+        self.value += (square - self.value) / self.samples;
+    }
+
+    /// Length of the record, s.
+    fn length(&self, h: f64) -> f64 {
+        self.samples * h
+    }
+}
+
 /// Running estimator state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SeaStateEstimator {
     band_pass: BandPass,
-    mean_square: f64,
-    blend: f64,
-    /// Samples averaged so far: until 1/samples falls below `blend` the
-    /// mean square is the plain running mean, so the first estimate is not
-    /// biased towards the zero it would otherwise start from.
-    samples: f64,
-    /// Estimated significant wave height, m.
+    /// The record the estimate rests on.
+    record: MeanSquare,
+    /// The recent average that detects a sea change.
+    recent: MeanSquare,
+    /// How long the recent average has stood `change_ratio` off the record, s.
+    change_time: f64,
+    /// Estimated (or measured) significant wave height, m.
     pub hs: f64,
-    /// Estimated code.
+    /// Nearest code to `hs`; -1 until the record is `averaging_time` long.
     pub code: i32,
-    /// Code the estimate points to while it waits out the hold time.
+    /// Codes within the confidence interval (both -1 while there is no estimate).
+    low: i32,
+    high: i32,
+    /// A measured wave height's new code, and how long it has pointed there.
     candidate: i32,
     candidate_time: f64,
 }
@@ -145,21 +182,23 @@ impl SeaStateEstimator {
     pub fn new(p: &EstimatorParams, h: f64) -> SeaStateEstimator {
         SeaStateEstimator {
             band_pass: BandPass::new(p.band_center, p.band_quality, h),
-            mean_square: 0.0,
-            blend: 1.0 - libm::exp(-h / p.averaging_time),
-            samples: 0.0,
+            record: MeanSquare::default(),
+            recent: MeanSquare::default(),
+            change_time: 0.0,
             hs: 0.0,
-            code: 0,
-            candidate: 0,
+            code: -1,
+            low: -1,
+            high: -1,
+            candidate: -1,
             candidate_time: 0.0,
         }
     }
 
     /// One sample: `disturbance` (deg/s^2), a wave-height measurement `wave_height`
     /// (m, negative = none), whether the vehicle `holding` its heading, period
-    /// `h`. Returns the code in force.
+    /// `h`.
     ///
-    /// The index is averaged only while the vehicle holds: in a turn the
+    /// The index is recorded only while the vehicle holds: in a turn the
     /// nominal model explains the yaw acceleration less well, and a 90 deg
     /// turn at sea state 2 read as Hs 1 m (code 3) in the average.
     #[inline]
@@ -170,95 +209,139 @@ impl SeaStateEstimator {
         wave_height: f64,
         holding: bool,
         h: f64,
-    ) -> i32 {
+    ) {
         let band = self.band_pass.update(disturbance);
-        if holding {
-            if self.warming_up() {
-                self.samples += 1.0;
-            }
-            let weight = self.blend.max(1.0 / self.samples);
-            self.mean_square += (band * band - self.mean_square) * weight;
+        if wave_height >= 0.0 {
+            self.measured(p, wave_height, h);
+            return;
         }
-        self.hs = if wave_height >= 0.0 {
-            wave_height
-        } else {
-            self.mean_square.sqrt() / p.disturbance_per_hs
-        };
-        if wave_height < 0.0 && self.warming_up() {
-            // Warming up: the code moves only once one averaging time of
-            // data stands behind the estimate (a running mean of a few wave
-            // periods scatters by a code either way and made the fusion
-            // switch back and forth). Settling time: averaging + hold time.
-            return self.code;
+        if !holding {
+            return;
         }
-        let raw = nearest_code(self.hs);
-        let past_margin = if raw > self.code {
-            self.hs > boundary(self.code as usize) * (1.0 + p.rise_margin)
-        } else if raw < self.code {
-            self.hs < boundary(self.code as usize - 1) * (1.0 - p.fall_margin)
-        } else {
-            false
-        };
-        if !past_margin {
-            self.candidate = self.code;
-            self.candidate_time = 0.0;
-            return self.code;
+        let square = band * band;
+        self.record.add(square, p.record_time / h);
+        self.recent.add(square, p.averaging_time / h);
+        if self.sea_changed(p, h) {
+            self.record = MeanSquare::default();
+            self.recent = MeanSquare::default();
+            self.change_time = 0.0;
+            // What the old record decided no longer holds; the code stands
+            // until the new record gives an estimate.
+            (self.low, self.high) = (-1, -1);
+            return;
         }
-        if raw != self.candidate {
-            self.candidate = raw;
-            self.candidate_time = 0.0;
+        let length = self.record.length(h);
+        if length < p.averaging_time {
+            return;
         }
-        self.candidate_time += h;
-        if self.candidate_time >= p.hold_time {
-            self.code = raw;
-            self.candidate_time = 0.0;
-        }
-        self.code
+        self.hs = self.record.value.sqrt() / p.disturbance_per_hs;
+        self.code = nearest_code(self.hs);
+        let spread = libm::exp(p.confidence * 0.5 * (p.correlation_time / length).sqrt());
+        self.low = nearest_code(self.hs / spread);
+        self.high = nearest_code(self.hs * spread);
     }
 
-    /// True until one averaging time of data stands behind the estimate
-    /// (then the code may move; before, it is the initial 0).
+    /// Whether the recent average has stood off the record by the change
+    /// ratio for the hold time (both averages full enough to compare).
+    fn sea_changed(&mut self, p: &EstimatorParams, h: f64) -> bool {
+        if self.recent.length(h) < p.averaging_time {
+            return false;
+        }
+        let ratio_squared = p.change_ratio * p.change_ratio;
+        let (recent, record) = (self.recent.value, self.record.value);
+        if recent > record * ratio_squared || recent * ratio_squared < record {
+            self.change_time += h;
+        } else {
+            self.change_time = 0.0;
+        }
+        self.change_time >= p.hold_time
+    }
+
+    /// A measured wave height: its code, once it has pointed to a new code
+    /// for the hold time (a reading on a boundary must not flip the code).
+    fn measured(&mut self, p: &EstimatorParams, wave_height: f64, h: f64) {
+        self.hs = wave_height;
+        let raw = nearest_code(wave_height);
+        if self.code < 0 {
+            self.code = raw;
+        } else if raw == self.code {
+            self.candidate = -1;
+        } else {
+            if raw != self.candidate {
+                self.candidate = raw;
+                self.candidate_time = 0.0;
+            }
+            self.candidate_time += h;
+            if self.candidate_time >= p.hold_time {
+                self.code = raw;
+                self.candidate = -1;
+            }
+        }
+        (self.low, self.high) = (self.code, self.code);
+    }
+
+    /// The codes the sea may have, lowest and highest, at the estimator's
+    /// confidence; None until the first estimate and after a sea change.
     #[inline]
-    pub fn warming_up(&self) -> bool {
-        self.samples * self.blend < 1.0
+    pub fn interval(&self) -> Option<(i32, i32)> {
+        (self.low >= 0).then_some((self.low, self.high))
     }
 
     /// Every field, for the FMU state.
-    pub fn export(&self) -> [f64; 10] {
+    pub fn export(&self) -> [f64; Self::FIELDS] {
         let b = &self.band_pass;
         [
             b.x[0],
             b.x[1],
             b.y[0],
             b.y[1],
-            self.mean_square,
+            self.record.value,
+            self.record.samples,
+            self.recent.value,
+            self.recent.samples,
+            self.change_time,
             self.hs,
             self.code as f64,
+            self.low as f64,
+            self.high as f64,
             self.candidate as f64,
             self.candidate_time,
-            self.samples,
         ]
     }
 
-    pub fn import(&mut self, v: &[f64; 10]) -> Result<(), String> {
-        let codes_ok = |c: f64| (0.0..=9.0).contains(&c) && c.fract() == 0.0;
+    pub const FIELDS: usize = 15;
+
+    pub fn import(&mut self, v: &[f64; Self::FIELDS]) -> Result<(), String> {
+        let codes_ok = |c: f64| (-1.0..=9.0).contains(&c) && c.fract() == 0.0;
+        let count_ok = |n: f64| n >= 0.0 && n.fract() == 0.0;
         if v.iter().any(|x| !x.is_finite())
-            || !codes_ok(v[6])
-            || !codes_ok(v[7])
             || v[4] < 0.0
-            || v[9] < 0.0
-            || v[9].fract() != 0.0
+            || v[6] < 0.0
+            || !count_ok(v[5])
+            || !count_ok(v[7])
+            || !v[10..14].iter().all(|&c| codes_ok(c))
+            || (v[11] < 0.0) != (v[12] < 0.0)
+            || v[11] > v[12]
         {
             return Err("sea-state estimator state is invalid".into());
         }
         self.band_pass.x = [v[0], v[1]];
         self.band_pass.y = [v[2], v[3]];
-        self.mean_square = v[4];
-        self.hs = v[5];
-        self.code = v[6] as i32;
-        self.candidate = v[7] as i32;
-        self.candidate_time = v[8];
-        self.samples = v[9];
+        self.record = MeanSquare {
+            value: v[4],
+            samples: v[5],
+        };
+        self.recent = MeanSquare {
+            value: v[6],
+            samples: v[7],
+        };
+        self.change_time = v[8];
+        self.hs = v[9];
+        self.code = v[10] as i32;
+        self.low = v[11] as i32;
+        self.high = v[12] as i32;
+        self.candidate = v[13] as i32;
+        self.candidate_time = v[14];
         Ok(())
     }
 }
@@ -281,33 +364,133 @@ mod tests {
         let p = EstimatorParams::default();
         let h = 0.01;
         let mut e = SeaStateEstimator::new(&p, h);
+        e.update(&p, 0.0, 1.0, true, h);
+        assert_eq!((e.code, e.interval()), (3, Some((3, 3))));
+        // Past the 3/4 boundary: code 4 once the hold time has passed.
         let mut switched_at = None;
-        for k in 0..3000 {
-            let code = e.update(&p, 0.0, 1.0, true, h);
-            if code == 3 && switched_at.is_none() {
+        for k in 1..3000 {
+            e.update(&p, 0.0, boundary(3) * 1.05, true, h);
+            if e.code == 4 && switched_at.is_none() {
                 switched_at = Some(k as f64 * h);
             }
         }
         let t = switched_at.unwrap();
         assert!((t - p.hold_time).abs() < 0.02, "{t}");
-        // Past the 3/4 boundary but inside the rise margin: code 3 holds.
-        for _ in 0..3000 {
-            assert_eq!(e.update(&p, 0.0, boundary(3) * 1.03, true, h), 3);
+        // A reading that flickers across the boundary faster than the hold
+        // time leaves the code alone.
+        for k in 0..3000 {
+            let side = if (k / 100) % 2 == 0 { 0.98 } else { 1.02 };
+            e.update(&p, 0.0, boundary(3) * side, true, h);
+            assert_eq!(e.code, 4);
         }
-        // Past the margin for the hold time: code 4.
-        for _ in 0..3000 {
-            e.update(&p, 0.0, boundary(3) * 1.15, true, h);
+    }
+
+    /// A sea of `hs` seen through the index: a narrow-band process like the
+    /// plant's waves (a damped resonance at 0.8 rad/s driven by noise).
+    struct Sea {
+        x: [f64; 2],
+        rng: crate::rng_for_tests::Lcg,
+    }
+
+    impl Sea {
+        fn sample(&mut self, p: &EstimatorParams, hs: f64, h: f64) -> f64 {
+            let (w0, damping) = (0.8, 0.1);
+            let noise = self.rng.range(-1.0, 1.0) * (3.0f64 * 4.0 * damping * w0 / h).sqrt();
+            let [x1, x2] = self.x;
+            let x2 = x2 + h * (-w0 * w0 * x1 - 2.0 * damping * w0 * x2 + noise);
+            self.x = [x1 + h * x2, x2];
+            // Unit variance, scaled to the index of `hs`.
+            x2 * hs * p.disturbance_per_hs / INDEX_CALIBRATION
         }
-        assert_eq!(e.code, 4);
-        // Just below the boundary, inside the hysteresis: code 4 holds.
-        for _ in 0..3000 {
-            assert_eq!(e.update(&p, 0.0, boundary(3) * 0.9, true, h), 4);
+    }
+
+    fn settle(
+        p: &EstimatorParams,
+        e: &mut SeaStateEstimator,
+        sea: &mut Sea,
+        hs: f64,
+        seconds: f64,
+    ) {
+        let h = 0.01;
+        for _ in 0..(seconds / h) as usize {
+            let d = sea.sample(p, hs, h);
+            e.update(p, d, -1.0, true, h);
         }
-        // Below the margin for the hold time: back to 3.
-        for _ in 0..3000 {
-            e.update(&p, 0.0, boundary(3) * 0.7, true, h);
+    }
+
+    #[test]
+    fn the_interval_narrows_as_the_record_grows_and_finds_the_sea() {
+        let p = EstimatorParams::default();
+        let mut e = SeaStateEstimator::new(&p, 0.01);
+        let mut sea = Sea {
+            x: [0.0, 0.0],
+            rng: crate::rng_for_tests::Lcg(7),
+        };
+        settle(&p, &mut e, &mut sea, 2.0, p.averaging_time - 1.0);
+        assert_eq!(e.interval(), None, "no estimate before one averaging time");
+        settle(&p, &mut e, &mut sea, 2.0, 2.0);
+        let (low, high) = e.interval().unwrap();
+        assert!(
+            low < 4 && 4 < high,
+            "a short record spans the neighbours: {low}..{high}"
+        );
+        settle(&p, &mut e, &mut sea, 2.0, 600.0);
+        assert!((e.hs / 2.0 - 1.0).abs() < 0.1, "hs {}", e.hs);
+        let (low, high) = e.interval().unwrap();
+        assert!(
+            low <= 4 && 4 <= high && high - low <= 1,
+            "{low}..{high}, hs {}",
+            e.hs
+        );
+    }
+
+    #[test]
+    fn a_sea_change_restarts_the_record() {
+        let p = EstimatorParams::default();
+        let mut e = SeaStateEstimator::new(&p, 0.01);
+        let mut sea = Sea {
+            x: [0.0, 0.0],
+            rng: crate::rng_for_tests::Lcg(11),
+        };
+        settle(&p, &mut e, &mut sea, 2.0, 600.0);
+        assert_eq!(e.code, 4, "hs {}", e.hs);
+        // Calm: the 600 s record alone would take minutes; the recent
+        // average marks the change, and a new record finds code 1.
+        settle(&p, &mut e, &mut sea, 0.1, 120.0);
+        assert_eq!(e.code, 1, "hs {}", e.hs);
+        assert!(e.interval().unwrap().1 <= 2, "{:?}", e.interval());
+    }
+
+    #[test]
+    fn the_record_pauses_while_the_vehicle_manoeuvres() {
+        let p = EstimatorParams::default();
+        let h = 0.01;
+        let mut e = SeaStateEstimator::new(&p, h);
+        for _ in 0..10_000 {
+            e.update(&p, 50.0, -1.0, false, h);
         }
-        assert_eq!(e.code, 3);
+        assert_eq!((e.code, e.interval()), (-1, None));
+    }
+
+    #[test]
+    fn state_round_trips_and_rejects_bad_codes() {
+        let p = EstimatorParams::default();
+        let mut e = SeaStateEstimator::new(&p, 0.01);
+        let mut sea = Sea {
+            x: [0.0, 0.0],
+            rng: crate::rng_for_tests::Lcg(3),
+        };
+        settle(&p, &mut e, &mut sea, 1.0, 60.0);
+        let mut copy = SeaStateEstimator::new(&p, 0.01);
+        copy.import(&e.export()).unwrap();
+        assert_eq!(copy, e);
+        let mut bad = e.export();
+        bad[11] = 5.0;
+        bad[12] = 4.0;
+        assert!(copy.import(&bad).is_err());
+        bad = e.export();
+        bad[10] = 10.0;
+        assert!(copy.import(&bad).is_err());
     }
 
     #[test]

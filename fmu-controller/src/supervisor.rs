@@ -2,16 +2,17 @@
 //! Eq. 25-26, Fig. 5-6, after Hespanha et al. 2003).
 //!
 //! The sea-state code selects the preferred strategy (a parameter table:
-//! PID for codes 0-2, ADRC for 3, FOADRC for 4, ADRC from 5 by default); every other
+//! PID for codes 0-2, ADRC for 3, FOADRC from 4 by default); every other
 //! candidate carries a bias in its cost. With p active and q = argmin of the
 //! biased costs, the supervisor switches to q only when J_p >= J_q + rho, the
 //! dwell time since the last switch has passed, the rudder does not
 //! saturate, the vehicle holds its heading (no manoeuvre in progress:
-//! [`crate::manoeuvre`]), and the code in force is told or estimated from a
-//! warmed-up estimate (while the sea is not yet known the fusion keeps the
-//! law it started with: the costs of a sea the schedule has not seen yet
-//! cross the schedule bias back and forth). A switch is bumpless: the output keeps the old command and the
-//! difference decays (first order, `transfer_time`) onto the new law.
+//! [`crate::manoeuvre`]), and the code is told or its estimate decides the
+//! strategy (while it cannot, the fusion keeps the law it started with,
+//! `undecided`: the costs of a sea the schedule has not seen yet cross the
+//! schedule bias back and forth). A switch is bumpless: the output keeps the
+//! old command and the difference decays (first order, `transfer_time`)
+//! onto the new law.
 
 /// Strategy codes.
 pub const PID: i32 = 1;
@@ -34,27 +35,36 @@ pub struct SwitchingParams {
     pub schedule: [i32; 10],
     /// Cost added to every candidate that the schedule does not prefer.
     pub schedule_bias: f64,
+    /// The law while the sea state is unknown and its estimate cannot yet
+    /// decide (FOADRC: the one that holds every sea state best).
+    pub undecided: i32,
     /// Hysteresis constant rho.
     pub hysteresis: f64,
     /// Shortest time between two switches, s.
     pub dwell_time: f64,
     /// Time constant of the bumpless-transfer offset, s.
     pub transfer_time: f64,
+    /// Largest difference between the command sent and the new law's at
+    /// the moment of a switch, deg (waited for at most `transfer_time`).
+    pub agreement: f64,
 }
 
 impl Default for SwitchingParams {
     fn default() -> Self {
         SwitchingParams {
-            // The paper's schedule for codes 0-4. From code 5 on ADRC: the
-            // 30 deg/s rudder cannot carry FOADRC's stiff linear feedback in
-            // such seas, which after a turn can lock into a rate-limited
-            // oscillation of +-25 deg rudder; ADRC's compressive fal keeps
-            // out of it (controller documentation, "Rough seas").
-            schedule: [PID, PID, PID, ADRC, FOADRC, ADRC, ADRC, ADRC, ADRC, ADRC],
+            // The paper's schedule for codes 0-4, FOADRC continued upwards:
+            // with its rate shaping it holds sea state 5 best, and from code 6
+            // on neither law holds the heading with a 25 deg rudder
+            // (controller documentation, "Rough seas").
+            schedule: [
+                PID, PID, PID, ADRC, FOADRC, FOADRC, FOADRC, FOADRC, FOADRC, FOADRC,
+            ],
             schedule_bias: 100.0,
+            undecided: FOADRC,
             hysteresis: 0.1,
             dwell_time: 2.0,
             transfer_time: 1.0,
+            agreement: 0.5,
         }
     }
 }
@@ -63,6 +73,14 @@ impl SwitchingParams {
     pub fn preferred(&self, code: i32) -> i32 {
         self.schedule[code.clamp(0, 9) as usize]
     }
+
+    /// The strategy that every code from `low` to `high` schedules, if one does.
+    pub fn common(&self, low: i32, high: i32) -> Option<i32> {
+        let first = self.preferred(low);
+        (low..=high)
+            .all(|code| self.preferred(code) == first)
+            .then_some(first)
+    }
 }
 
 /// What the supervisor sees at one sample.
@@ -70,13 +88,14 @@ impl SwitchingParams {
 pub struct Observation {
     /// J of PID, ADRC, FOADRC (Eq. 26).
     pub costs: [f64; 3],
-    /// Sea-state code in force.
-    pub code: i32,
+    /// The strategy the sea state schedules (the active one while the
+    /// sea state is not yet known).
+    pub preferred: i32,
     /// The rudder saturates.
     pub saturated: bool,
     /// Nothing in progress that a switch must wait for: the vehicle holds
-    /// its heading, and the sea-state code is told or its estimate has
-    /// warmed up.
+    /// its heading, and the sea-state code is told or its estimate decides
+    /// the strategy.
     pub settled: bool,
     /// The three laws' commands, deg.
     pub commands: [f64; 3],
@@ -100,6 +119,8 @@ pub struct Supervisor {
     pub switch_count: i32,
     /// Bumpless-transfer offset added to the active law's command, deg.
     pub offset: f64,
+    /// How long a due switch has waited for the laws' commands to agree, s.
+    pub waiting: f64,
 }
 
 impl Supervisor {
@@ -109,12 +130,12 @@ impl Supervisor {
             since_switch: f64::MAX,
             switch_count: 0,
             offset: 0.0,
+            waiting: 0.0,
         }
     }
 
     /// The biased costs of the three candidates (index = strategy - 1).
-    pub fn biased_costs(p: &SwitchingParams, costs: &[f64; 3], code: i32) -> [f64; 3] {
-        let preferred = p.preferred(code);
+    pub fn biased_costs(p: &SwitchingParams, costs: &[f64; 3], preferred: i32) -> [f64; 3] {
         let mut biased = *costs;
         for (i, c) in biased.iter_mut().enumerate() {
             if i as i32 + 1 != preferred {
@@ -128,7 +149,7 @@ impl Supervisor {
     pub fn update(&mut self, p: &SwitchingParams, seen: &Observation, h: f64) -> Option<Switch> {
         let Observation {
             costs,
-            code,
+            preferred,
             saturated,
             settled,
             commands,
@@ -136,7 +157,7 @@ impl Supervisor {
         } = *seen;
         self.since_switch = (self.since_switch + h).min(f64::MAX / 2.0);
         self.offset *= libm::exp(-h / p.transfer_time);
-        let biased = Self::biased_costs(p, &costs, code);
+        let biased = Self::biased_costs(p, &costs, preferred);
         let mut best = 0;
         for i in 1..3 {
             if biased[i] < biased[best] {
@@ -151,8 +172,16 @@ impl Supervisor {
             || saturated
             || !settled
         {
+            self.waiting = 0.0;
             return None;
         }
+        // Wait (at most one transfer time) for a moment when the new law's
+        // command is near the rudder sent, so the offset is no pulse.
+        if (output - commands[best]).abs() > p.agreement && self.waiting < p.transfer_time {
+            self.waiting += h;
+            return None;
+        }
+        self.waiting = 0.0;
         let from = self.active;
         // Bumpless: the output stays where it was; the offset decays onto the new law.
         self.offset = output - commands[best];
@@ -167,10 +196,10 @@ impl Supervisor {
 mod tests {
     use super::*;
 
-    fn seen(costs: [f64; 3], code: i32, saturated: bool) -> Observation {
+    fn seen(costs: [f64; 3], preferred: i32, saturated: bool) -> Observation {
         Observation {
             costs,
-            code,
+            preferred,
             saturated,
             settled: true,
             commands: [1.0, 2.0, 3.0],
@@ -182,6 +211,7 @@ mod tests {
     fn switches_only_past_the_hysteresis_and_the_dwell_time() {
         let p = SwitchingParams {
             schedule_bias: 0.0,
+            agreement: f64::INFINITY,
             ..SwitchingParams::default()
         };
         let mut s = Supervisor::new(PID);
@@ -223,7 +253,7 @@ mod tests {
         let p = SwitchingParams::default();
         let costs = [0.2, 0.1, 0.05];
         assert_eq!(
-            Supervisor::biased_costs(&p, &costs, 1),
+            Supervisor::biased_costs(&p, &costs, p.preferred(1)),
             [0.2, 100.1, 100.05]
         );
         let mut s = Supervisor::new(PID);
@@ -244,13 +274,43 @@ mod tests {
                 &Observation {
                     commands: [0.0; 3],
                     output: 0.0,
-                    ..seen(costs, 3, false)
+                    ..seen(costs, ADRC, false)
                 },
                 0.01
             )
             .unwrap()
             .to,
             ADRC
+        );
+    }
+
+    #[test]
+    fn a_switch_waits_until_the_new_law_agrees_with_the_rudder_sent() {
+        let p = SwitchingParams {
+            schedule_bias: 0.0,
+            ..SwitchingParams::default()
+        };
+        let mut s = Supervisor::new(PID);
+        let far = Observation {
+            commands: [1.0, 1.0 + 2.0 * p.agreement, 0.0],
+            output: 1.0,
+            ..seen([1.0, 0.5, 2.0], PID, false)
+        };
+        assert!(s.update(&p, &far, 0.01).is_none());
+        let near = Observation {
+            commands: [1.0, 1.0 + 0.5 * p.agreement, 0.0],
+            ..far
+        };
+        assert_eq!(s.update(&p, &near, 0.01).unwrap().to, ADRC);
+        assert!((s.offset + 0.5 * p.agreement).abs() < 1e-12);
+        // Laws that do not come to agree: the switch goes after one transfer time.
+        let mut s = Supervisor::new(PID);
+        let waited = (0..1000)
+            .position(|_| s.update(&p, &far, 0.01).is_some())
+            .unwrap();
+        assert!(
+            (waited as f64 * 0.01 - p.transfer_time).abs() < 0.02,
+            "{waited}"
         );
     }
 }

@@ -14,11 +14,13 @@ code told, the window opens when the slowest law has arrived (ADRC's
 arranged transient takes ``2 sqrt(leg / r)``, 50 s for 170 deg at
 r = 0.27 deg/s^2) and had 15 s to settle. With the code unknown, it opens
 :data:`UNKNOWN_WINDOW_DELAY` after the last reference change: the fusion
-starts on the law of code 0 (PID), and the vehicle counts as holding its new
-heading 25-40 s after the change (measured up to a 170 deg turn at sea state
-5); the estimator averages only while the vehicle holds and settles
-:data:`ESTIMATOR_SETTLING` later; then 12 s for the one switch to the
-scheduled law and its transfer. Every run lasts until the later window ends,
+starts on the law it runs while the sea is unknown (FOADRC), and the vehicle
+counts as holding its new heading 25-45 s after the change (measured up to a
+170 deg turn at sea state 5); the estimator records only while the vehicle
+holds, gives its first estimate :data:`FIRST_ESTIMATE` later, which decides
+codes 0, 1 and 5 (code 2 after about 40 s; code 3 after about two minutes,
+on FOADRC until then); then up to 40 s for the one switch to the scheduled
+law and for that law to settle. Every run lasts until the later window ends,
 so the fixed laws are judged over both.
 
 Criteria (:func:`criteria`)
@@ -52,15 +54,16 @@ from .profiles import PiecewiseReference
 CODES: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
 #: Fixed strategies and the fusion.
 FIXED: tuple[str, ...] = ("PID", "ADRC", "FOADRC")
-#: Longest time the estimator needs to reach a steady sea's code: the
-#: controller's defaults estimator_averaging_time (40 s) + estimator_hold_time (8 s).
-ESTIMATOR_SETTLING: float = 48.0
+#: Hold the estimator needs for its first estimate: the controller's default
+#: estimator_averaging_time.
+FIRST_ESTIMATE: float = 25.0
 #: Earliest steady-window start with the code told, s.
 EARLIEST_STEADY_START: float = 30.0
 #: Steady-window start with the code unknown, after the last reference change:
-#: 40 s until the vehicle holds the heading under PID, the estimator's
-#: settling, 12 s for the switch and its transfer, 5 s to spare.
-UNKNOWN_WINDOW_DELAY: float = 40.0 + ESTIMATOR_SETTLING + 12.0 + 5.0
+#: 40 s until the vehicle holds the heading, the first estimate, 40 s for
+#: the switch and the scheduled law to settle after it (PID, taking over at
+#: sea state 0 after a 170 deg step, needs about 35 s to reach its noise floor).
+UNKNOWN_WINDOW_DELAY: float = 40.0 + FIRST_ESTIMATE + 40.0
 #: Length of every steady window, s.
 STEADY_LENGTH: float = 30.0
 #: Largest fusion / scheduled-strategy ratio of the seed-mean steady peak |e|.
@@ -391,7 +394,7 @@ def declared_schedule(controller_fmu: str) -> dict[int, int]:
 
 
 __all__ = [
-    "CODES", "ESTIMATOR_SETTLING", "FIXED", "MANOEUVRES", "PEAK_RATIO", "SEA_CHANGES", "CellSummary", "Manoeuvre",
+    "CODES", "FIRST_ESTIMATE", "FIXED", "MANOEUVRES", "PEAK_RATIO", "SEA_CHANGES", "CellSummary", "Manoeuvre",
     "ManoeuvreRun", "MatrixCase", "Verdict", "WindowFigures", "criteria", "declared_schedule", "experiment", "group", "keep",
     "matrix_cases", "sea_change_manoeuvre", "summarise",
 ]
