@@ -20,8 +20,8 @@ counts as holding its new heading 25-45 s after the change (measured up to a
 holds, gives its first estimate :data:`FIRST_ESTIMATE` later, which decides
 codes 0, 1 and 5 (code 2 after about 40 s; code 3 after about two minutes,
 on FOADRC until then); then up to 40 s for the one switch to the scheduled
-law and for that law to settle. Every run lasts until the later window ends,
-so the fixed laws are judged over both.
+law and for that law to settle. Every run but the fusion's with the code told
+lasts until the later window ends, so the fixed laws are judged over both.
 
 Criteria (:func:`criteria`)
 ---------------------------
@@ -160,6 +160,14 @@ class MatrixCase:
         return self.manoeuvre.sea_change[1] if self.manoeuvre.sea_change else self.code
 
     @property
+    def stop_time(self) -> float:
+        """The fusion told the code is judged over the told window only; every
+        other case runs through the later window too (the fixed laws are the
+        reference of both)."""
+        m = self.manoeuvre
+        return m.steady_start + STEADY_LENGTH if self.strategy == "fusion" and self.told else m.stop_time
+
+    @property
     def key(self) -> tuple[str, int, str, bool]:
         return (self.manoeuvre.name, self.code, self.strategy, self.told)
 
@@ -191,7 +199,7 @@ def experiment(case: MatrixCase, seed: int) -> Experiment:
     if m.sea_change is not None:
         schedule += (m.sea_change,)
     return Experiment(
-        stop_time=m.stop_time, reference=m.reference(), sea_state=schedule,
+        stop_time=case.stop_time, reference=m.reference(), sea_state=schedule,
         plant_parameters={"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()},
                           "initial_heading": math.radians(m.initial_heading_deg) % (2.0 * math.pi)},
         controller_parameters={"strategy": STRATEGY_CODES[case.strategy]},
@@ -230,7 +238,8 @@ class ManoeuvreRun:
     case: MatrixCase
     seed: int
     told_window: WindowFigures
-    unknown_window: WindowFigures
+    #: None for a run that ends before the unknown window (the fusion told).
+    unknown_window: WindowFigures | None
     switches: tuple[Switch, ...]
     final_strategy: int
     trace_time: np.ndarray = field(repr=False)
@@ -239,7 +248,10 @@ class ManoeuvreRun:
     trace_active: np.ndarray = field(repr=False)
 
     def window(self, told: bool) -> WindowFigures:
-        return self.told_window if told else self.unknown_window
+        figures = self.told_window if told else self.unknown_window
+        if figures is None:
+            raise ValueError(f"{self.case.label} seed {self.seed} does not run through the unknown window")
+        return figures
 
     @property
     def steady(self) -> WindowFigures:
@@ -276,7 +288,7 @@ def keep(case: MatrixCase, seed: int, result: CoSimResult) -> ManoeuvreRun:
     d = slice(None, None, TRACE_DECIMATION)
     return ManoeuvreRun(
         case=case, seed=seed, told_window=WindowFigures.of(error[told]),
-        unknown_window=WindowFigures.of(error[unknown]), switches=_switches(result.time, active, rudder),
+        unknown_window=WindowFigures.of(error[unknown]) if np.any(unknown) else None, switches=_switches(result.time, active, rudder),
         final_strategy=int(active[-1]), trace_time=result.time[d].copy(), trace_heading_deg=heading[d],
         trace_reference_deg=reference[d], trace_active=active[d],
     )
