@@ -56,7 +56,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
@@ -71,6 +70,7 @@ if str(INTEROP_DIR) not in sys.path:
 
 import build_ssp  # noqa: E402  (also puts scripts/ on sys.path)
 from auvsim import campaign, paper  # noqa: E402
+from auvsim.angles import ssa  # noqa: E402
 from auvsim.cosim import Experiment, simulate_closed_loop  # noqa: E402
 from auvsim.paths import controller_fmu_path, fmu_dir, plant_fmu_path  # noqa: E402
 from auvsim.profiles import sea_state_series  # noqa: E402
@@ -363,8 +363,7 @@ def heading_difference_deg(trace: Trace, reference: Trace) -> tuple[np.ndarray, 
     """``(time, |ssa(psi - psi_ref)|)`` in degrees on the common samples."""
     common, i, j = np.intersect1d(trace.steps, reference.steps, return_indices=True)
     d = np.asarray(trace["plant.heading"])[i] - np.asarray(reference["plant.heading"])[j]
-    d = (d + math.pi) % (2.0 * math.pi) - math.pi
-    return common * STEP_SIZE, np.degrees(np.abs(d))
+    return common * STEP_SIZE, np.degrees(np.abs(ssa(d)))
 
 
 def compare(trace: Trace, reference: Trace, windows: Sequence[float] = tuple(FMPY_TOLERANCES_DEG)) -> Agreement:

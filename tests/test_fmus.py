@@ -16,7 +16,8 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from auvsim.cosim import ClosedLoop, CoSimResult, CoSimulationError, Experiment, simulate_closed_loop
-from auvsim.metrics import heading_error_deg, relative_heading, ssa, step_response_metrics
+from auvsim.angles import heading_error_deg, ssa
+from auvsim.metrics import relative_heading, step_response_metrics
 from auvsim.profiles import StepReference
 from auvsim.scenarios import STRATEGY_PID, step_experiment
 

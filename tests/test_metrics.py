@@ -13,7 +13,6 @@ from auvsim.metrics import (
     HeadingStatistics,
     SteadyStateError,
     centered_moving_average,
-    heading_error_deg,
     heading_statistics,
     low_frequency_heading,
     low_frequency_overshoot_percent,
@@ -23,54 +22,12 @@ from auvsim.metrics import (
     rms,
     rmse,
     segment_steady_errors,
-    ssa,
-    ssa_deg,
     steady_state_error,
     step_response_metrics,
     switch_statistics,
     wave_window_samples,
-    wrap_to_2pi,
 )
 from auvsim.profiles import StepReference, sea_state_series, validate_schedule
-
-
-# ------------------------------------------------------------------- angles
-
-
-@pytest.mark.parametrize(
-    ("angle_deg", "expected_deg"),
-    [
-        (0.0, 0.0),
-        (179.0, 179.0),
-        (180.0, 180.0),  # the interval is (-180, 180]
-        (-180.0, 180.0),
-        (181.0, -179.0),
-        (-181.0, 179.0),
-        (359.0, -1.0),
-        (-359.0, 1.0),
-        (720.0 + 10.0, 10.0),
-        (-720.0 - 10.0, -10.0),
-    ],
-)
-def test_ssa_deg_and_rad(angle_deg: float, expected_deg: float) -> None:
-    assert float(ssa_deg(angle_deg)) == pytest.approx(expected_deg, abs=1e-12)
-    assert math.degrees(float(ssa(math.radians(angle_deg)))) == pytest.approx(expected_deg, abs=1e-9)
-
-
-def test_heading_error_wraps_359_vs_1_deg() -> None:
-    # reference 1 deg, heading 359 deg: the error is +2 deg, not -358 deg.
-    assert float(heading_error_deg(math.radians(1.0), math.radians(359.0))) == pytest.approx(2.0, abs=1e-9)
-    # reference 359 deg, heading 1 deg: -2 deg.
-    assert float(heading_error_deg(math.radians(359.0), math.radians(1.0))) == pytest.approx(-2.0, abs=1e-9)
-    # 300 deg reference from 0 deg: -60 deg (turn to port, the short way).
-    assert float(heading_error_deg(math.radians(300.0), 0.0)) == pytest.approx(-60.0, abs=1e-9)
-
-
-def test_wrap_to_2pi() -> None:
-    values = wrap_to_2pi(np.array([-1e-18, -0.1, 2 * math.pi, 7.0, 0.0]))
-    assert np.all(values >= 0.0) and np.all(values < 2 * math.pi)
-    assert values[1] == pytest.approx(2 * math.pi - 0.1)
-    assert values[2] == pytest.approx(0.0)
 
 
 def test_relative_heading_unwraps_across_zero() -> None:

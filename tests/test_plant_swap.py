@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
+from auvsim.angles import heading_error_deg
 from auvsim.connection_map import (
     ConnectionMapError,
     connection_map_from_dict,
@@ -44,8 +45,7 @@ def swapped(nomoto_fmu: Path, controller_fmu: Path) -> ClosedLoop:
 
 def error_deg(result: CoSimResult) -> np.ndarray:
     """ssa(reference - true heading), deg, from the canonical columns."""
-    e = result.reference - result.heading
-    return np.degrees((e + math.pi) % (2.0 * math.pi) - math.pi)
+    return heading_error_deg(result.reference, result.heading)
 
 
 # ------------------------------------------------------------- the second plant
@@ -218,7 +218,8 @@ def test_offset_and_sign_conversions_in_the_loop(nomoto_fmu: Path, controller_fm
 
 
 def test_heading_conventions_and_wrap() -> None:
-    from auvsim.connection_map import HeadingConvention, wrap_heading
+    from auvsim.angles import wrap_to_2pi
+    from auvsim.connection_map import HeadingConvention
 
     values = np.array([-179.9, 180.0, 180.1, -180.5, 359.9, 360.5, np.nan])  # edges get 1e-9 turn of slack
     assert HeadingConvention.parse("(-180, 180]") is HeadingConvention.SIGNED
@@ -226,7 +227,7 @@ def test_heading_conventions_and_wrap() -> None:
     assert HeadingConvention.SIGNED.violations(values, 360.0).tolist() == [False, False, True, True, True, True, False]
     assert HeadingConvention.POSITIVE.violations(values, 360.0).tolist() == [True, False, False, True, False, True, False]
     assert not HeadingConvention.UNWRAPPED.violations(values, 360.0).any()
-    wrapped = wrap_heading(np.array([-1e-18, -0.1, 2.0 * math.pi, 7.0, 3.0]))
+    wrapped = wrap_to_2pi(np.array([-1e-18, -0.1, 2.0 * math.pi, 7.0, 3.0]))
     assert np.all((wrapped >= 0.0) & (wrapped < 2.0 * math.pi))
     assert wrapped[0] == 0.0 and wrapped[4] == 3.0
     with pytest.raises(ConnectionMapError, match="unknown heading convention"):

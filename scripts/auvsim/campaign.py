@@ -37,6 +37,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from . import paper
+from .angles import ssa_deg
 from .cosim import ClosedLoop, CoSimResult, Experiment
 from .profiles import StepReference
 from .scenarios import NO_DISTURBANCE_PLANT_PARAMETERS
@@ -134,7 +135,7 @@ class RunRecord:
     @property
     def error_deg(self) -> np.ndarray:
         """e = ssa(psi_ref - psi) with the true heading."""
-        return (self.reference_deg - self.heading_deg + 180.0) % 360.0 - 180.0
+        return ssa_deg(self.reference_deg - self.heading_deg)
 
 
 def step_cases() -> list[Case]:

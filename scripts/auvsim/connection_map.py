@@ -65,8 +65,8 @@ the map gives one too, they must agree.
 Check a map against an FMU without running it, or also close the loop with
 the controller FMU (from ``scripts/``)::
 
-    python -m auvsim.connection_map MAP.json PLANT.fmu
-    python -m auvsim.connection_map MAP.json PLANT.fmu --run --initial-deg 0 --reference-deg 300
+    python -m auvsim.check_connection_map MAP.json PLANT.fmu
+    python -m auvsim.check_connection_map MAP.json PLANT.fmu --run --initial-deg 0 --reference-deg 300
 """
 
 from __future__ import annotations
@@ -74,7 +74,6 @@ from __future__ import annotations
 import enum
 import json
 import math
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -82,9 +81,9 @@ from typing import Any
 
 import numpy as np
 
+from .angles import TWO_PI
 from .slave import ScalarValue
 
-TWO_PI: float = 2.0 * math.pi
 
 #: Identifier written to (and expected in) the ``format`` field of a map file.
 FORMAT_NAME: str = "auvsim.connection_map"
@@ -223,14 +222,6 @@ class Signal:
         if self.convention is not None:
             out["convention"] = self.convention.label(self.unit)
         return out
-
-
-def wrap_heading(values: np.ndarray | float) -> np.ndarray | float:
-    """Canonical heading: ``values`` (rad) wrapped to [0, 2 pi), never 2 pi itself."""
-    wrapped = np.mod(values, TWO_PI)
-    return np.where(wrapped >= TWO_PI, 0.0, wrapped) if isinstance(wrapped, np.ndarray) else (
-        0.0 if wrapped >= TWO_PI else float(wrapped)
-    )
 
 
 def _unit_scale(role: str, unit: str) -> float:
@@ -540,51 +531,6 @@ def resolve_connection_map(connection_map: "ConnectionMap | str | Path | None") 
     return load_connection_map(connection_map)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m auvsim.connection_map MAP PLANT.fmu [--run]``: check a map against an FMU."""
-    import argparse
-
-    from fmpy import read_model_description
-
-    parser = argparse.ArgumentParser(description=main.__doc__)
-    parser.add_argument("map", help="connection map file (.json or .toml)")
-    parser.add_argument("fmu", help="plant FMU (.fmu or extracted directory)")
-    parser.add_argument("--run", action="store_true", help="co-simulate with the controller FMU")
-    parser.add_argument("--controller", help="controller FMU (default build/fmu/AuvHeadingController.fmu)")
-    parser.add_argument("--initial-deg", type=float, default=0.0, help="initial heading (deg)")
-    parser.add_argument("--reference-deg", type=float, default=8.0, help="heading reference from t = 0 (deg)")
-    parser.add_argument("--stop-time", type=float, default=60.0)
-    parser.add_argument("--strategy", type=int, default=0, help="controller strategy (0 fusion, 1 PID, 2 ADRC, 3 FOADRC)")
-    args = parser.parse_args(argv)
-    try:
-        cmap = load_connection_map(args.map)
-        md = read_model_description(args.fmu)
-        identifier = md.coSimulation.modelIdentifier if md.coSimulation else md.modelName
-        cmap.check({v.name: v for v in md.modelVariables}, identifier)
-    except ConnectionMapError as exc:
-        print(exc, file=sys.stderr)
-        return 1
-    for role, s in [*cmap.inputs.items(), *cmap.outputs.items()]:
-        conv = f", {s.convention.label(s.unit)}" if s.convention else ""
-        print(f"{role:18s} -> {s.variable} (vendor = {s.scale:.10g} * canonical + {s.offset:.10g}{conv})")
-    print("OK")
-    if args.run:
-        from .cosim import Experiment, simulate_closed_loop
-
-        experiment = Experiment(
-            stop_time=args.stop_time, reference=math.radians(args.reference_deg),
-            plant_parameters={"initial_heading": math.radians(args.initial_deg)},
-            controller_parameters={"strategy": args.strategy},
-        )
-        # The path, not cmap: run as __main__, this module's classes are not auvsim's.
-        result = simulate_closed_loop(experiment, args.fmu, args.controller, connection_map=args.map)
-        error = np.degrees((result.reference - result.heading + math.pi) % TWO_PI - math.pi)
-        late = result.time >= 0.5 * args.stop_time
-        print(f"final heading {math.degrees(float(result.heading[-1])):.4f} deg, "
-              f"peak |error| over the second half {np.abs(error[late]).max():.4g} deg")
-    return 0
-
-
 __all__ = [
     "ConnectionMap",
     "ConnectionMapError",
@@ -594,8 +540,5 @@ __all__ = [
     "default_connection_map",
     "load_connection_map",
     "resolve_connection_map",
-    "wrap_heading",
 ]
 
-if __name__ == "__main__":
-    sys.exit(main())

@@ -91,12 +91,11 @@ import numpy as np
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2True, fmi2Warning
 
+from .angles import TWO_PI, wrap_to_2pi
 from .connection_map import (
-    TWO_PI,
     ConnectionMap,
     HeadingConvention,
     resolve_connection_map,
-    wrap_heading,
 )
 from .paths import COSIM_LOOP_BUILD_COMMAND, controller_fmu_path, cosim_loop_library_path, plant_fmu_path
 from .profiles import (
@@ -598,7 +597,7 @@ class ClosedLoop:
             raw = columns[PLANT_PREFIX + signal.variable]
             value = signal.to_canonical(raw)
             if signal.convention is not None:
-                value = wrap_heading(np.asarray(value, dtype=np.float64))
+                value = wrap_to_2pi(np.asarray(value, dtype=np.float64))
             canonical[PLANT_PREFIX + signal.role] = value
         out: dict[str, np.ndarray] = {}
         for name, column in columns.items():
@@ -655,7 +654,7 @@ class ClosedLoop:
         self._c_in_real.array[0] = reference
         if self._convert:
             vendor = float(self._p_out[0].array[self._i_measured])
-            # Same arithmetic as Signal.to_canonical + wrap_heading (the recorded columns).
+            # Same arithmetic as Signal.to_canonical + angles.wrap_to_2pi (the recorded columns).
             heading = ((vendor - self._heading_offset) / self._heading_scale) % TWO_PI
             self._c_in_real.array[1] = heading if heading < TWO_PI else 0.0
         else:

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics
+from . import angles
 from .figures import COLORS, STRATEGY_VALUES, _save  # selects matplotlib's Agg backend
 from .manoeuvres import (
     FIXED,
@@ -320,7 +320,7 @@ def _display_offset(manoeuvre: Manoeuvre) -> float:
     the relative families, else the multiple of 360 deg that puts the initial
     heading in (-180, 180] (350 deg shows as -10 deg)."""
     initial = manoeuvre.initial_heading_deg
-    return -initial if manoeuvre.family in RELATIVE_FAMILIES else float(metrics.ssa_deg(initial)) - initial
+    return -initial if manoeuvre.family in RELATIVE_FAMILIES else float(angles.ssa_deg(initial)) - initial
 
 
 def _heading(run: ManoeuvreRun, offset: float) -> np.ndarray:
@@ -329,7 +329,7 @@ def _heading(run: ManoeuvreRun, offset: float) -> np.ndarray:
 
 def _reference(run: ManoeuvreRun, offset: float) -> np.ndarray:
     """The reference next to the displayed heading: heading + ssa(reference - heading)."""
-    return _heading(run, offset) + metrics.ssa_deg(run.trace_reference_deg - run.trace_heading_deg)
+    return _heading(run, offset) + angles.ssa_deg(run.trace_reference_deg - run.trace_heading_deg)
 
 
 def _mean_trace(runs: Sequence[ManoeuvreRun],
@@ -340,7 +340,7 @@ def _mean_trace(runs: Sequence[ManoeuvreRun],
 
 
 def _error(run: ManoeuvreRun) -> np.ndarray:
-    return metrics.ssa_deg(run.trace_reference_deg - run.trace_heading_deg)
+    return angles.ssa_deg(run.trace_reference_deg - run.trace_heading_deg)
 
 
 #: (legend label, case strategy, told, line style, width, alpha, zorder) of each curve: the fusion

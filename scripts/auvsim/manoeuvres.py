@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import metrics
+from . import angles, metrics
 from .campaign import CALIBRATION, STRATEGY_CODES
 from .cosim import CoSimResult, Experiment
 from .profiles import PiecewiseReference
@@ -279,7 +279,7 @@ def keep(case: MatrixCase, seed: int, result: CoSimResult) -> ManoeuvreRun:
     """Reduce a run to its steady-window figures (true heading, deg)."""
     heading = np.degrees(np.unwrap(result.heading))
     reference = np.degrees(np.unwrap(result.reference))
-    error = metrics.ssa_deg(reference - heading)
+    error = angles.ssa_deg(reference - heading)
     m = case.manoeuvre
     told = metrics.window_mask(result.time, (m.steady_start, m.steady_start + STEADY_LENGTH))
     unknown = metrics.window_mask(result.time, (m.steady_start_unknown, None))

@@ -35,39 +35,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .angles import heading_error_deg, ssa, ssa_deg
+
 FloatArray = NDArray[np.float64]
 
 #: Fraction of the step that defines the response time (Table 4).
 RESPONSE_FRACTION: float = 0.95
-
-
-def ssa(angle: ArrayLike) -> FloatArray:
-    """Smallest signed angle: map radians to the interval (-pi, pi].
-
-    ``ssa(pi)`` is ``pi`` and ``ssa(-pi)`` is ``pi`` as well.
-    """
-    a = np.asarray(angle, dtype=np.float64)
-    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
-
-
-def ssa_deg(angle_deg: ArrayLike) -> FloatArray:
-    """Smallest signed angle in degrees: map degrees to (-180, 180]."""
-    a = np.asarray(angle_deg, dtype=np.float64)
-    return 180.0 - np.mod(180.0 - a, 360.0)
-
-
-def wrap_to_2pi(angle: ArrayLike) -> FloatArray:
-    """Map radians to [0, 2 pi), the plant's heading convention."""
-    a = np.mod(np.asarray(angle, dtype=np.float64), 2.0 * np.pi)
-    # np.mod can round a tiny negative number up to exactly 2 pi.
-    return np.where(a >= 2.0 * np.pi, 0.0, a)
-
-
-def heading_error_deg(reference: ArrayLike, heading: ArrayLike) -> FloatArray:
-    """Heading error ``e = ssa(reference - heading)`` in degrees (inputs in radians)."""
-    ref = np.asarray(reference, dtype=np.float64)
-    psi = np.asarray(heading, dtype=np.float64)
-    return np.degrees(ssa(ref - psi))
 
 
 def relative_heading(heading: ArrayLike, initial_heading: float) -> FloatArray:

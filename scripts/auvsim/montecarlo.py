@@ -57,7 +57,7 @@ from typing import Any
 import numpy as np
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from . import metrics, paper
+from . import angles, metrics, paper
 from .campaign import STEADY_START, Case, experiment
 from .cosim import ClosedLoop, CoSimResult, Experiment
 
@@ -235,7 +235,7 @@ def run_metrics(job: Job, result: CoSimResult) -> dict[str, float]:
     t = result.time
     heading = np.degrees(np.unwrap(result.heading))
     reference = np.degrees(np.unwrap(result.reference))
-    error = metrics.ssa_deg(reference - heading)
+    error = angles.ssa_deg(reference - heading)
     rudder = np.degrees(result["controller.rudder_command"])
     active = np.asarray(result["controller.active_strategy"])
     nan = math.nan

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from .angles import wrap_to_2pi
+
 #: A heading reference as a function of time: ``t`` (s) -> reference (rad).
 ReferenceProfile = Callable[[float], float]
 
@@ -28,12 +30,6 @@ TIME_TOLERANCE: float = 1e-9
 
 #: Sea state code the controller reads as "unknown, estimate it".
 SEA_STATE_UNKNOWN: int = -1
-
-
-def wrap_angle(angle: float) -> float:
-    """Map one angle (rad) to [0, 2 pi)."""
-    wrapped = angle % (2.0 * math.pi)
-    return 0.0 if wrapped >= 2.0 * math.pi else wrapped
 
 
 @dataclass(frozen=True)
@@ -54,7 +50,7 @@ class StepReference:
 
     def __call__(self, t: float) -> float:
         value = self.initial + (self.step if t >= self.time - TIME_TOLERANCE else 0.0)
-        return wrap_angle(value) if self.wrap else value
+        return wrap_to_2pi(value) if self.wrap else value
 
     @property
     def final(self) -> float:
@@ -87,7 +83,7 @@ class PiecewiseReference:
         for start, heading in zip(self.times, self.headings):
             if t >= start - TIME_TOLERANCE:
                 value = heading
-        return wrap_angle(value)
+        return wrap_to_2pi(value)
 
     @property
     def last_change(self) -> float:

@@ -50,7 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics
+from . import angles, metrics
 from .analysis import Spread
 from .campaign import CALIBRATION, STRATEGY_CODES, run_jobs
 from .cosim import CoSimResult, Experiment
@@ -245,7 +245,7 @@ def window_metrics(
     if not np.any(mask):
         raise ValueError(f"window {window} contains no samples")
     psi = heading_around(np.asarray(heading_deg, dtype=np.float64)[mask], reference_deg)
-    error = metrics.ssa_deg(reference_deg - psi)
+    error = angles.ssa_deg(reference_deg - psi)
     return WindowMetrics(
         max=float(np.max(psi)),
         min=float(np.min(psi)),
@@ -310,7 +310,7 @@ def analyse_run(scenario: Scenario, run: TrialRecord) -> RunAnalysis:
     peaks = []
     for window in (EARLIER_WINDOW, LATER_WINDOW):
         mask = metrics.window_mask(run.time, window)
-        peaks.append(float(np.max(np.abs(metrics.ssa_deg(REFERENCE_DEG - run.heading_deg[mask])))))
+        peaks.append(float(np.max(np.abs(angles.ssa_deg(REFERENCE_DEG - run.heading_deg[mask])))))
     return RunAnalysis(
         seed=run.seed,
         earlier=window_metrics(run.time, run.heading_deg, EARLIER_WINDOW),
