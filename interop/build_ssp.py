@@ -37,12 +37,7 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-INTEROP_DIR = Path(__file__).resolve().parent
-REPO_ROOT = INTEROP_DIR.parent
-if str(REPO_ROOT / "scripts") not in sys.path:
-    sys.path.insert(0, str(REPO_ROOT / "scripts"))
-
-from auvsim.paths import (  # noqa: E402
+from auvsim.paths import (
     BUILD_COMMAND,
     CONTROLLER_MODEL_IDENTIFIER,
     PLANT_MODEL_IDENTIFIER,
@@ -50,6 +45,9 @@ from auvsim.paths import (  # noqa: E402
     fmu_dir,
     plant_fmu_path,
 )
+
+INTEROP_DIR = Path(__file__).resolve().parent
+REPO_ROOT = INTEROP_DIR.parent
 
 #: Checked-in sources of the archives: ``SystemStructure.ssd`` and ``resources/*.ssv``.
 SSP_SOURCE_DIR: Path = INTEROP_DIR / "ssp"

@@ -68,7 +68,7 @@ INTEROP_DIR = Path(__file__).resolve().parent
 if str(INTEROP_DIR) not in sys.path:
     sys.path.insert(0, str(INTEROP_DIR))
 
-import build_ssp  # noqa: E402  (also puts scripts/ on sys.path)
+import build_ssp  # noqa: E402
 from auvsim import campaign, paper  # noqa: E402
 from auvsim.angles import ssa  # noqa: E402
 from auvsim.cosim import Experiment, simulate_closed_loop  # noqa: E402

@@ -23,13 +23,16 @@ python_for_venv() {
     exit 1
 }
 
-# (Re)install the venv when requirements.txt changed since the last install.
+# (Re)install the venv when requirements.txt or pyproject.toml changed since
+# the last install: the pinned requirements, then the auvsim package itself,
+# editable (so scripts/auvsim/ is what runs), with the venv's own setuptools.
 stamp="$VENV/.requirements.sha256"
-want="$(sha256sum "$ROOT/requirements.txt" | cut -d' ' -f1)"
+want="$(cat "$ROOT/requirements.txt" "$ROOT/pyproject.toml" | sha256sum | cut -d' ' -f1)"
 if [ ! -x "$PYTHON" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-    echo "setup: installing Python requirements into .venv"
+    echo "setup: installing Python requirements and the auvsim package into .venv"
     "$(python_for_venv)" -m venv "$VENV"
     "$PYTHON" -m pip install --quiet --disable-pip-version-check -r "$ROOT/requirements.txt"
+    "$PYTHON" -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e "$ROOT"
     echo "$want" > "$stamp"
 fi
 

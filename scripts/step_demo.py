@@ -1,14 +1,8 @@
-"""Entry point: ``python scripts/step_demo.py [--help]`` from the repository root.
+#!/usr/bin/env python3
+"""``python scripts/step_demo.py``: a PID heading step, its metrics and
+``results/step_pid.png`` (:mod:`auvsim.step_demo`)."""
 
-Puts ``scripts/`` on ``sys.path`` and runs :func:`auvsim.step_demo.main`.
-"""
-
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from auvsim.step_demo import main  # noqa: E402
+from auvsim.step_demo import main
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -1,4 +1,4 @@
-"""Shared fixtures: the built FMUs (never skipped) and ``scripts/`` on ``sys.path``.
+"""Shared fixtures: the built FMUs (never skipped).
 
 The FMUs are looked up in ``build/fmu`` (or ``$AUV_FMU_DIR``).  If one is
 missing the depending tests FAIL with the command that builds them: a green
@@ -7,20 +7,15 @@ run must mean the FMUs were exercised.
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
-SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
-if str(SCRIPTS) not in sys.path:
-    sys.path.insert(0, str(SCRIPTS))
-
-import os  # noqa: E402
-import subprocess  # noqa: E402
-import tempfile  # noqa: E402
-
-from auvsim.paths import BUILD_COMMAND, controller_fmu_path, plant_fmu_path, repo_root  # noqa: E402
+from auvsim.paths import BUILD_COMMAND, controller_fmu_path, plant_fmu_path, repo_root
 
 #: The second vendor's plant: a pythonfmu Nomoto model (interop/plant_swap/).
 NOMOTO_SOURCE = repo_root() / "interop" / "plant_swap" / "NomotoHeadingPlant.py"

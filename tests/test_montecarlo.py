@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import montecarlo as cli  # scripts/montecarlo.py (conftest puts scripts/ on sys.path)
+from auvsim.cli import montecarlo as cli
 from auvsim import montecarlo as mc
 
 

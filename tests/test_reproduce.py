@@ -11,7 +11,7 @@ import pytest
 
 from auvsim.campaign import fused_cases, step_cases, switching_variant_cases
 from auvsim.export import RUN_COLUMNS
-import reproduce_paper  # scripts/ is on sys.path (conftest.py)
+from auvsim.cli import reproduce_paper
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

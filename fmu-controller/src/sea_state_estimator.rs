@@ -393,6 +393,16 @@ mod tests {
     }
 
     impl Sea {
+        /// A default estimator and a sea drawn from `seed`.
+        fn with_estimator(seed: u64) -> (EstimatorParams, SeaStateEstimator, Sea) {
+            let p = EstimatorParams::default();
+            let sea = Sea {
+                x: [0.0, 0.0],
+                rng: crate::rng_for_tests::Lcg(seed),
+            };
+            (p, SeaStateEstimator::new(&p, 0.01), sea)
+        }
+
         fn sample(&mut self, p: &EstimatorParams, hs: f64, h: f64) -> f64 {
             let (w0, damping) = (0.8, 0.1);
             let noise = self.rng.range(-1.0, 1.0) * (3.0f64 * 4.0 * damping * w0 / h).sqrt();
@@ -420,12 +430,7 @@ mod tests {
 
     #[test]
     fn the_interval_narrows_as_the_record_grows_and_finds_the_sea() {
-        let p = EstimatorParams::default();
-        let mut e = SeaStateEstimator::new(&p, 0.01);
-        let mut sea = Sea {
-            x: [0.0, 0.0],
-            rng: crate::rng_for_tests::Lcg(7),
-        };
+        let (p, mut e, mut sea) = Sea::with_estimator(7);
         settle(&p, &mut e, &mut sea, 2.0, p.averaging_time - 1.0);
         assert_eq!(e.interval(), None, "no estimate before one averaging time");
         settle(&p, &mut e, &mut sea, 2.0, 2.0);
@@ -446,16 +451,12 @@ mod tests {
 
     #[test]
     fn a_sea_change_restarts_the_record() {
-        let p = EstimatorParams::default();
-        let mut e = SeaStateEstimator::new(&p, 0.01);
-        let mut sea = Sea {
-            x: [0.0, 0.0],
-            rng: crate::rng_for_tests::Lcg(11),
-        };
+        let (p, mut e, mut sea) = Sea::with_estimator(11);
         settle(&p, &mut e, &mut sea, 2.0, 600.0);
         assert_eq!(e.code, 4, "hs {}", e.hs);
-        // Calm: the 600 s record alone would take minutes; the recent
-        // average marks the change, and a new record finds code 1.
+        // Calm: the 150 s record alone would take minutes to forget the
+        // rough sea; the recent average marks the change, and a new record
+        // finds code 1.
         settle(&p, &mut e, &mut sea, 0.1, 120.0);
         assert_eq!(e.code, 1, "hs {}", e.hs);
         assert!(e.interval().unwrap().1 <= 2, "{:?}", e.interval());
@@ -474,12 +475,7 @@ mod tests {
 
     #[test]
     fn state_round_trips_and_rejects_bad_codes() {
-        let p = EstimatorParams::default();
-        let mut e = SeaStateEstimator::new(&p, 0.01);
-        let mut sea = Sea {
-            x: [0.0, 0.0],
-            rng: crate::rng_for_tests::Lcg(3),
-        };
+        let (p, mut e, mut sea) = Sea::with_estimator(3);
         settle(&p, &mut e, &mut sea, 1.0, 60.0);
         let mut copy = SeaStateEstimator::new(&p, 0.01);
         copy.import(&e.export()).unwrap();

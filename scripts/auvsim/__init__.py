@@ -14,6 +14,7 @@ Modules (one job each):
 * :mod:`auvsim.plotting`  - figures (matplotlib Agg);
 * :mod:`auvsim.step_demo` - CLI: PID heading step, metrics and ``results/step_pid.png``.
 
-Put ``scripts/`` on ``sys.path`` (the tests' ``conftest.py`` and
-``scripts/step_demo.py`` do) and ``import auvsim``.
+``scripts/setup.sh`` installs the package editable into ``.venv``
+(``pyproject.toml``); its command lines are :mod:`auvsim.cli` (also as the
+``auvsim-*`` commands) and ``scripts/<name>.py``.
 """
