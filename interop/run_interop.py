@@ -90,9 +90,14 @@ LIBCOSIM_TOLERANCE_RAD: float = 1e-12
 #: vehicle until it holds), so ADRC takes over at 12 s from another state.
 FMPY_TOLERANCES_DEG: dict[float, float] = {0.0: 0.3, 12.0: 0.1, 30.0: 0.01}
 
-#: Switch times may differ by at most this much (s): exactly for libcosim;
-#: FMPy gets the schedule shifted by one step, so none is expected either.
+#: Switch times may differ by at most this much (s) where the trajectory is
+#: the master's bit for bit (libcosim): not at all.
 SWITCH_TIME_TOLERANCE: float = 0.5 * STEP_SIZE
+#: ... and where it is not (FMPy's SSP master: zero-initialized connectors in
+#: the first step): a due switch waits until the new law's command agrees with
+#: the rudder sent, for at most the controller's transfer_time (1 s), so a
+#: heading a few thousandths of a degree apart can move the switch within it.
+FMPY_SWITCH_TIME_TOLERANCE: float = 1.0
 
 PLANT = build_ssp.PLANT
 CONTROLLER = build_ssp.CONTROLLER

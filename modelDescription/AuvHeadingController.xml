@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{f2218e81-302f-44cb-20f1-9839d341e1ac}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AuvHeadingController" guid="{c3048957-abb8-d551-8be7-6ac6c1b333b9}" description="Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)" version="0.1.0" generationTool="fmi2-rs 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AuvHeadingController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -249,7 +249,7 @@
       <Real unit="s" min="1e-6" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="switch_agreement" valueReference="171" description="Largest difference between the rudder sent and the new law's command at the moment of a switch (the switch waits for it)" causality="parameter" variability="fixed">
-      <Real unit="rad" displayUnit="deg" min="0" start="0.008726646259971648"/>
+      <Real unit="rad" displayUnit="deg" min="0" start="0.0017453292519943296"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_0" valueReference="160" description="Strategy the fusion prefers at sea-state code 0 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="1"/>
@@ -258,7 +258,7 @@
       <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_2" valueReference="162" description="Strategy the fusion prefers at sea-state code 2 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
-      <Integer min="1" max="3" start="1"/>
+      <Integer min="1" max="3" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="schedule_code_3" valueReference="163" description="Strategy the fusion prefers at sea-state code 3 (1 PID, 2 ADRC, 3 FOADRC)" causality="parameter" variability="fixed">
       <Integer min="1" max="3" start="2"/>

@@ -43,14 +43,15 @@ def master(fmu_pair: tuple[Path, Path]) -> run_interop.Trace:
     return run_interop.run_master()
 
 
-def assert_fused_switching(trace: run_interop.Trace, master: run_interop.Trace) -> None:
+def assert_fused_switching(trace: run_interop.Trace, master: run_interop.Trace,
+                           tolerance: float = run_interop.SWITCH_TIME_TOLERANCE) -> None:
     """Exactly two switches, PID -> ADRC after 12 s and ADRC -> FOADRC after 24 s,
-    at the master's samples."""
+    within `tolerance` of the master's samples."""
     got = run_interop.switches(trace)
     assert [(s.before, s.after) for s in got] == [(PID, ADRC), (ADRC, FOADRC)], got
     assert 12.0 < got[0].time <= 12.0 + 1.0 and 24.0 < got[1].time <= 24.0 + 1.0, got
     for s, m in zip(got, run_interop.switches(master), strict=True):
-        assert abs(s.time - m.time) <= run_interop.SWITCH_TIME_TOLERANCE, (s, m)
+        assert abs(s.time - m.time) <= tolerance, (s, m)
     assert int(trace["controller.switch_count"][-1]) == 2
     t = trace.time
     assert np.all(trace["controller.active_strategy"][t < 12.0] == PID)
@@ -123,11 +124,12 @@ def test_interop_files_match_the_fused_scenario() -> None:
 
 
 def test_fmpy_simulate_ssp_runs_the_fused_scenario(archives, master) -> None:
-    """FMPy's SSP master: same switches; the heading differs only by the decaying
-    response to FMPy's zero-initialized connectors in the first step."""
+    """FMPy's SSP master: the same switches (within the controller's wait for
+    the laws to agree); the heading differs only by the decaying response to
+    FMPy's zero-initialized connectors in the first step."""
     trace = run_interop.run_fmpy_ssp(archives.sea_state_input)
     assert trace.steps[0] == 1 and trace.steps[-1] == round(paper.FUSED_DURATION / STEP)
-    assert_fused_switching(trace, master)
+    assert_fused_switching(trace, master, run_interop.FMPY_SWITCH_TIME_TOLERANCE)
     agreement = run_interop.compare(trace, master)
     for start, tolerance in run_interop.FMPY_TOLERANCES_DEG.items():
         assert agreement.max_heading_diff_deg[start] <= tolerance, (start, agreement)

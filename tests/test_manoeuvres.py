@@ -6,12 +6,9 @@ The suite runs 3 seeds per case (570 co-simulations, about 25 s on 2 cores);
 the report runs 10. With 3 seeds the seed-mean peak scatters by about 10 %
 (the ratio criterion has 20 % of margin when the fusion runs the scheduled
 law, as with the code told it does throughout), and the offset criterion is per seed
-either way. The cases listed in KNOWN_FAILURES miss a criterion on these
-seeds (3 of 76: PID's wandering mean at code 2, and PID's settling at code 0 after a
-170 deg step with the code unknown); they are strict
-expected failures, so a fix shows up as a failure to be moved out of the
-list. Their causes are in docs/controller.md, "What the manoeuvre matrix
-still shows".
+either way. Every case meets every criterion on these seeds; a case that
+cannot would go into KNOWN_FAILURES as a strict expected failure, with its
+cause in docs/controller.md, "What the manoeuvre matrix shows".
 """
 
 from __future__ import annotations
@@ -27,17 +24,10 @@ from auvsim.campaign import run_jobs
 
 SEEDS = range(1, 4)
 
-#: Fusion cases that miss a criterion on seeds 1-3, and why (docs/controller.md,
-#: "What the manoeuvre matrix still shows").
-_PID_WANDER = ("PID (scheduled at code 2) keeps a 30 s mean of 0.06-0.07 deg on its worst seed, 0.05 allowed; "
-               "PID alone does the same: its error's 10 s means wander by +-0.1-0.3 deg with either sign")
-KNOWN_FAILURES: dict[str, str] = {
-    "zigzag/SS2/fusion told": _PID_WANDER,
-    "zigzag/SS2/fusion unknown": _PID_WANDER,
-    "step170/SS0/fusion unknown": "the vehicle holds about 45 s after the step, the estimate decides PID 25 s later, "
-                                  "and PID, settling after it takes over, is at 1.4 x PID alone when the window opens "
-                                  "(0.011 against 0.008 deg, at the heading sensor's noise floor)",
-}
+#: Fusion cases that miss a criterion on seeds 1-3, with the reason; each
+#: is a strict expected failure (docs/controller.md, "What the manoeuvre
+#: matrix shows"). None today.
+KNOWN_FAILURES: dict[str, str] = {}
 
 CASES = mv.matrix_cases()
 FUSION_CASES = [c for c in CASES if c.strategy == "fusion"]

@@ -2,7 +2,7 @@
 //! Eq. 25-26, Fig. 5-6, after Hespanha et al. 2003).
 //!
 //! The sea-state code selects the preferred strategy (a parameter table:
-//! PID for codes 0-2, ADRC for 3, FOADRC from 4 by default); every other
+//! PID for codes 0-1, ADRC for 2-3, FOADRC from 4 by default); every other
 //! candidate carries a bias in its cost. With p active and q = argmin of the
 //! biased costs, the supervisor switches to q only when J_p >= J_q + rho, the
 //! dwell time since the last switch has passed, the rudder does not
@@ -52,19 +52,22 @@ pub struct SwitchingParams {
 impl Default for SwitchingParams {
     fn default() -> Self {
         SwitchingParams {
-            // The paper's schedule for codes 0-4, FOADRC continued upwards:
-            // with its rate shaping it holds sea state 5 best, and from code 6
-            // on neither law holds the heading with a 25 deg rudder
-            // (controller documentation, "Rough seas").
+            // The paper's PID for sea state 1, ADRC for 3 and FOADRC for 4.
+            // Code 2, which the paper leaves open, takes ADRC: there PID's
+            // integral follows the current's slow variation too slowly (its
+            // 30 s mean wanders by up to 0.085 deg), the ESO does not. FOADRC
+            // continues upwards: with its rate shaping it holds sea state 5
+            // best, and from code 6 on neither law holds the heading with a
+            // 25 deg rudder (controller documentation, "Rough seas").
             schedule: [
-                PID, PID, PID, ADRC, FOADRC, FOADRC, FOADRC, FOADRC, FOADRC, FOADRC,
+                PID, PID, ADRC, ADRC, FOADRC, FOADRC, FOADRC, FOADRC, FOADRC, FOADRC,
             ],
             schedule_bias: 100.0,
             undecided: FOADRC,
             hysteresis: 0.1,
             dwell_time: 2.0,
             transfer_time: 1.0,
-            agreement: 0.5,
+            agreement: 0.1,
         }
     }
 }

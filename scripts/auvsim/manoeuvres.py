@@ -18,9 +18,9 @@ starts on the law it runs while the sea is unknown (FOADRC), and the vehicle
 counts as holding its new heading 25-45 s after the change (measured up to a
 170 deg turn at sea state 5); the estimator records only while the vehicle
 holds, gives its first estimate :data:`FIRST_ESTIMATE` later, which decides
-codes 0, 1 and 5 (code 2 after about 40 s; code 3 after about two minutes,
-on FOADRC until then); then up to 40 s for the one switch to the scheduled
-law and for that law to settle. Every run but the fusion's with the code told
+codes 0 and 5 (codes 1 and 2 after about 46 s; code 3 after about two
+minutes, on FOADRC until then); then up to 40 s for the one switch to the
+scheduled law and for that law to settle. Every run but the fusion's with the code told
 lasts until the later window ends, so the fixed laws are judged over both.
 
 Criteria (:func:`criteria`)
