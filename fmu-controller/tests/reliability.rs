@@ -44,12 +44,6 @@ fn fuzz_config(calls: u64) -> FuzzConfig {
     let mut cfg = FuzzConfig::new(fuzz::seed_from_env(SEED), calls);
     // Communication steps must be whole multiples of sample_period (0.01 s).
     cfg.accepts_step = |ns| ns % 10_000_000 == 0;
-    // Known issue (docs/reliability.md): a heading_measured input above
-    // f64::MAX * pi / 180 = 3.14e306 rad set before initialization makes the
-    // controller's internal state and outputs NaN (Controller::initialize
-    // converts it to degrees). Legal calls use smaller magnitudes; larger
-    // finite values are still sent where they are refused.
-    cfg.input_limit = 1e306;
     cfg.foreign_blobs = fuzz::state_blobs::<Plant>(&other_library(), 3);
     cfg
 }
