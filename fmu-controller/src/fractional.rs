@@ -86,15 +86,17 @@ pub fn gl_weights(order: f64, len: usize) -> Vec<f64> {
     w
 }
 
-/// Dot product written for auto-vectorisation: eight independent
+/// Dot product written for auto-vectorisation: sixteen independent
 /// accumulators (floating-point addition is not associative, so a plain
-/// `zip().sum()` is a serial dependency chain), combined pairwise at the end.
-/// The summation order depends only on the slice contents, so equal inputs
-/// give bit-identical results.
+/// `zip().sum()` is a serial dependency chain; sixteen keep eight SSE2 or
+/// four AVX registers busy through the add latency), combined pairwise at
+/// the end. Every accumulator is one lane whatever the vector width, and the
+/// summation order depends only on the slice contents, so equal inputs give
+/// bit-identical results on every x86-64 CPU.
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
-    const LANES: usize = 8;
+    const LANES: usize = 16;
     let ca = a.chunks_exact(LANES);
     let cb = b.chunks_exact(LANES);
     let (ra, rb) = (ca.remainder(), cb.remainder());
@@ -107,7 +109,14 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     for (j, (x, y)) in ra.iter().zip(rb).enumerate() {
         acc[j] += x * y;
     }
-    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+    let mut width = LANES;
+    while width > 1 {
+        width /= 2;
+        for j in 0..width {
+            acc[j] += acc[j + width];
+        }
+    }
+    acc[0]
 }
 
 /// Short-memory Grünwald–Letnikov operator `D^alpha` (Eq. 21-23):

@@ -191,6 +191,9 @@ def record(case: Case, seed: int, result: CoSimResult) -> RunRecord:
 
 _worker_loop: ClosedLoop | None = None
 
+#: Most runs handed to a worker at once.
+MAX_CHUNK: int = 8
+
 
 def _start_worker(plant_fmu: str, controller_fmu: str) -> None:
     global _worker_loop
@@ -225,7 +228,9 @@ def run_jobs(
     context = multiprocessing.get_context("forkserver")
     with ProcessPoolExecutor(workers, mp_context=context, initializer=_start_worker,
                              initargs=(str(plant_fmu), str(controller_fmu))) as pool:
-        results = pool.map(_run_job, jobs, chunksize=max(1, len(jobs) // (8 * workers)))
+        # Small chunks: a run costs milliseconds to a second, so the last chunk
+        # decides how long one worker waits for the other at the end.
+        results = pool.map(_run_job, jobs, chunksize=max(1, min(MAX_CHUNK, len(jobs) // (8 * workers))))
         if progress:
             from tqdm import tqdm
 

@@ -277,20 +277,21 @@ def _switches(time: np.ndarray, active: np.ndarray, rudder_deg: np.ndarray) -> t
 
 def keep(case: MatrixCase, seed: int, result: CoSimResult) -> ManoeuvreRun:
     """Reduce a run to its steady-window figures (true heading, deg)."""
-    heading = np.degrees(np.unwrap(result.heading))
-    reference = np.degrees(np.unwrap(result.reference))
-    error = angles.ssa_deg(reference - heading)
+    error = angles.ssa_deg(np.degrees(result.reference) - np.degrees(result.heading))
     m = case.manoeuvre
     told = metrics.window_mask(result.time, (m.steady_start, m.steady_start + STEADY_LENGTH))
     unknown = metrics.window_mask(result.time, (m.steady_start_unknown, None))
     active = result["controller.active_strategy"].astype(np.int32)
     rudder = np.degrees(result["controller.rudder_command"])
     d = slice(None, None, TRACE_DECIMATION)
+    # Unwrapped for the figures; at 0.1 s the heading moves far less than 180 deg.
+    heading = np.degrees(np.unwrap(result.heading[d]))
+    reference = np.degrees(np.unwrap(result.reference[d]))
     return ManoeuvreRun(
         case=case, seed=seed, told_window=WindowFigures.of(error[told]),
         unknown_window=WindowFigures.of(error[unknown]) if np.any(unknown) else None, switches=_switches(result.time, active, rudder),
-        final_strategy=int(active[-1]), trace_time=result.time[d].copy(), trace_heading_deg=heading[d],
-        trace_reference_deg=reference[d], trace_active=active[d],
+        final_strategy=int(active[-1]), trace_time=result.time[d].copy(), trace_heading_deg=heading,
+        trace_reference_deg=reference, trace_active=active[d],
     )
 
 

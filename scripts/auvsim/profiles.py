@@ -4,7 +4,10 @@ A reference profile is any callable ``t -> heading_reference`` (radians);
 :class:`StepReference` is the usual step.  A sea-state schedule is a list of
 ``(time, code)`` pairs: the code applies from its time until the next pair's.
 The co-simulation master evaluates both once per communication point *before*
-the loop, so they may be plain Python without slowing the stepping down.
+the loop, so they may be plain Python without slowing the stepping down; the
+profiles here also give the whole series at once (``series``), with the
+values their call gives, so a campaign's runs do not spend their time in a
+per-sample Python call.
 """
 
 from __future__ import annotations
@@ -57,6 +60,11 @@ class StepReference:
         """The reference after the step (rad, wrapped if :attr:`wrap`)."""
         return self(math.inf)
 
+    def series(self, times: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The reference at each of `times`: the values of the call, vectorised."""
+        after = np.asarray(times, dtype=np.float64) >= self.time - TIME_TOLERANCE
+        return np.where(after, self(math.inf), self(-math.inf))
+
 
 @dataclass(frozen=True)
 class PiecewiseReference:
@@ -89,6 +97,14 @@ class PiecewiseReference:
     def last_change(self) -> float:
         """Time of the last reference change (s)."""
         return self.times[-1]
+
+    def series(self, times: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The reference at each of `times`: the values of the call, vectorised
+        (the same comparison with each change time, the same wrapped constants)."""
+        thresholds = np.array([start - TIME_TOLERANCE for start in self.times], dtype=np.float64)
+        index = np.searchsorted(thresholds, np.asarray(times, dtype=np.float64), side="right") - 1
+        wrapped = np.array([wrap_to_2pi(h) for h in self.headings], dtype=np.float64)
+        return wrapped[np.clip(index, 0, len(wrapped) - 1)]
 
 
 def constant_reference(value: float) -> ReferenceProfile:
@@ -133,7 +149,11 @@ def sea_state_series(schedule: SeaStateSchedule, times: NDArray[np.float64]) -> 
 
 
 def reference_series(profile: ReferenceProfile | float, times: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The reference (rad) at each of ``times``; a number means a constant reference."""
+    """The reference (rad) at each of ``times``; a number means a constant
+    reference; a profile with a ``series`` method gives the series itself."""
+    series = getattr(profile, "series", None)
+    if callable(series):
+        return np.asarray(series(times), dtype=np.float64)
     if callable(profile):
         return np.array([float(profile(float(t))) for t in times], dtype=np.float64)
     return np.full(len(times), float(profile), dtype=np.float64)
