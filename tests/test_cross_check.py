@@ -2,7 +2,7 @@
 
 ``interop/cross_check/<Model>/`` holds, per FMU, ``<Model>_in.csv``,
 ``<Model>_ref.csv``, ``<Model>_ref.opt`` and a README, made by
-``interop/cross_check/generate_cross_check.py``.  Each FMU is re-simulated
+``auvsim.interop.cross_check``.  Each FMU is re-simulated
 with FMPy from ``_in.csv`` and ``_ref.opt`` alone and compared with
 ``_ref.csv`` by the cross-check rule (at most 10 % of the samples outside a
 band of +-10 % of the reference signal's range).
@@ -10,9 +10,7 @@ band of +-10 % of the reference signal's range).
 
 from __future__ import annotations
 
-import importlib.util
 import shutil
-import sys
 import tempfile
 from pathlib import Path
 
@@ -21,21 +19,13 @@ import pytest
 from fmpy import read_model_description
 from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
 
+from auvsim.interop import cross_check as xc
 from auvsim.paths import fmu_dir, repo_root
 
 CROSS_CHECK = repo_root() / "interop" / "cross_check"
 MODELS = ["AuvHeadingPlant", "AuvHeadingController"]
 
 
-def _load_generator():
-    spec = importlib.util.spec_from_file_location("generate_cross_check", CROSS_CHECK / "generate_cross_check.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses resolve their module by name
-    spec.loader.exec_module(module)
-    return module
-
-
-xc = _load_generator()
 
 
 @pytest.fixture(scope="module")

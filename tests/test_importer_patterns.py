@@ -18,7 +18,6 @@ Each pattern is one test:
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import shutil
 import subprocess
@@ -34,6 +33,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.model_description import ModelDescription
 
+from auvsim.interop import cross_check as xc
 from auvsim.paths import repo_root
 
 CROSS_CHECK = repo_root() / "interop" / "cross_check"
@@ -254,10 +254,6 @@ def _fmpy_cli() -> list[str]:
 def test_fmpy_simulate_command_line_with_input_csv(unpacked: dict[str, Unpacked], model: str, tmp_path: Path) -> None:
     """The cross-check input CSV through ``fmpy simulate --input-file``; the output
     CSV equals the committed reference (same numbers as in-process FMPy)."""
-    spec = importlib.util.spec_from_file_location("xc_for_cli", CROSS_CHECK / "generate_cross_check.py")
-    xc = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = xc
-    spec.loader.exec_module(xc)
     folder = CROSS_CHECK / model
     opts = xc.read_ref_opt(folder / f"{model}_ref.opt")
     reference = xc.read_csv(folder / f"{model}_ref.csv")

@@ -4,7 +4,7 @@ compared with our master on the paper's fused scenario.
 
 The archives are built from ``interop/`` and the built FMUs into
 ``build/ssp/``.  Coupling of each tool and the tolerances:
-``interop/run_interop.py`` (module docstring).
+``auvsim.interop.importers`` (module docstring).
 """
 
 from __future__ import annotations
@@ -20,49 +20,44 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-INTEROP = Path(__file__).resolve().parents[1] / "interop"
-if str(INTEROP) not in sys.path:
-    sys.path.insert(0, str(INTEROP))
-
-import build_ssp  # noqa: E402
-import run_interop  # noqa: E402
-from auvsim import paper  # noqa: E402
+from auvsim import paper
+from auvsim.interop import importers, system_files
 
 PID, ADRC, FOADRC = 1, 2, 3
-STEP = run_interop.STEP_SIZE
+STEP = importers.STEP_SIZE
 
 
 @pytest.fixture(scope="module")
-def archives(fmu_pair: tuple[Path, Path]) -> build_ssp.SspArchives:
+def archives(fmu_pair: tuple[Path, Path]) -> system_files.SspArchives:
     """Both .ssp files, built into build/ssp from the FMUs under test."""
-    return build_ssp.build_ssp(fmu_directory=fmu_pair[0].parent)
+    return system_files.build_ssp(fmu_directory=fmu_pair[0].parent)
 
 
 @pytest.fixture(scope="module")
-def master(fmu_pair: tuple[Path, Path]) -> run_interop.Trace:
-    return run_interop.run_master()
+def master(fmu_pair: tuple[Path, Path]) -> importers.Trace:
+    return importers.run_master()
 
 
-def assert_fused_switching(trace: run_interop.Trace, master: run_interop.Trace,
-                           tolerance: float = run_interop.SWITCH_TIME_TOLERANCE) -> None:
+def assert_fused_switching(trace: importers.Trace, master: importers.Trace,
+                           tolerance: float = importers.SWITCH_TIME_TOLERANCE) -> None:
     """Exactly two switches, PID -> ADRC after 12 s and ADRC -> FOADRC after 24 s,
     within `tolerance` of the master's samples."""
-    got = run_interop.switches(trace)
+    got = importers.switches(trace)
     assert [(s.before, s.after) for s in got] == [(PID, ADRC), (ADRC, FOADRC)], got
     assert 12.0 < got[0].time <= 12.0 + 1.0 and 24.0 < got[1].time <= 24.0 + 1.0, got
-    for s, m in zip(got, run_interop.switches(master), strict=True):
+    for s, m in zip(got, importers.switches(master), strict=True):
         assert abs(s.time - m.time) <= tolerance, (s, m)
     assert int(trace["controller.switch_count"][-1]) == 2
     t = trace.time
     assert np.all(trace["controller.active_strategy"][t < 12.0] == PID)
 
 
-def test_archives_hold_the_loop_and_validate(archives: build_ssp.SspArchives, fmu_pair) -> None:
+def test_archives_hold_the_loop_and_validate(archives: system_files.SspArchives, fmu_pair) -> None:
     from fmpy.ssp.ssd import read_ssd
 
     plant, controller = fmu_pair
     for path in (archives.loop, archives.sea_state_input):
-        assert path.parent == build_ssp.DEFAULT_OUT_DIR
+        assert path.parent == system_files.DEFAULT_OUT_DIR
         with zipfile.ZipFile(path) as zf:
             names = set(zf.namelist())
             assert {
@@ -83,7 +78,7 @@ def test_archives_hold_the_loop_and_validate(archives: build_ssp.SspArchives, fm
 def test_interop_files_match_the_fused_scenario() -> None:
     """The .ssv files, the OSP InitialValues and the libcosim scenario are the
     parameters of campaign.experiment(fused, fusion, seed 1) and paper Fig. 9."""
-    experiment = run_interop.fused_experiment()
+    experiment = importers.fused_experiment()
     code0 = paper.FUSED_SCHEDULE[0][1]
     reference = float(experiment.reference)  # a constant in the fused scenario
     want = {
@@ -91,7 +86,7 @@ def test_interop_files_match_the_fused_scenario() -> None:
         "controller": {**experiment.controller_parameters, "heading_reference": reference, "sea_state": code0},
     }
     ns = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
-    resources = build_ssp.SSP_SOURCE_DIR / "resources"
+    resources = system_files.SSP_SOURCE_DIR / "resources"
     for component, params in want.items():
         root = ET.parse(resources / f"{component}_fused.ssv").getroot()
         got = {}
@@ -105,7 +100,7 @@ def test_interop_files_match_the_fused_scenario() -> None:
         assert got == params, component
 
     osp = {"o": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
-    root = ET.parse(build_ssp.OSP_CONFIG).getroot()
+    root = ET.parse(system_files.OSP_CONFIG).getroot()
     assert float(root.findtext("o:BaseStepSize", namespaces=osp)) == STEP
     for sim in root.findall("o:Simulators/o:Simulator", osp):
         got = {}
@@ -116,7 +111,7 @@ def test_interop_files_match_the_fused_scenario() -> None:
             )
         assert got == want[sim.get("name")], sim.get("name")
 
-    scenario = json.loads(build_ssp.SCENARIO_FILE.read_text())
+    scenario = json.loads(system_files.SCENARIO_FILE.read_text())
     events = sorted((e["time"], e["model"], e.get("variable", scenario["defaults"]["variable"]), e["value"])
                     for e in scenario["events"])
     assert events == sorted((t, m, "sea_state", c) for t, c in paper.FUSED_SCHEDULE[1:] for m in want)
@@ -127,11 +122,11 @@ def test_fmpy_simulate_ssp_runs_the_fused_scenario(archives, master) -> None:
     """FMPy's SSP master: the same switches (within the controller's wait for
     the laws to agree); the heading differs only by the decaying response to
     FMPy's zero-initialized connectors in the first step."""
-    trace = run_interop.run_fmpy_ssp(archives.sea_state_input)
+    trace = importers.run_fmpy_ssp(archives.sea_state_input)
     assert trace.steps[0] == 1 and trace.steps[-1] == round(paper.FUSED_DURATION / STEP)
-    assert_fused_switching(trace, master, run_interop.FMPY_SWITCH_TIME_TOLERANCE)
-    agreement = run_interop.compare(trace, master)
-    for start, tolerance in run_interop.FMPY_TOLERANCES_DEG.items():
+    assert_fused_switching(trace, master, importers.FMPY_SWITCH_TIME_TOLERANCE)
+    agreement = importers.compare(trace, master)
+    for start, tolerance in importers.FMPY_TOLERANCES_DEG.items():
         assert agreement.max_heading_diff_deg[start] <= tolerance, (start, agreement)
     # The plant saw the schedule at the master's samples (input shifted by one step).
     assert np.array_equal(trace["plant.sea_state"], master["plant.sea_state"][1:])
@@ -140,8 +135,8 @@ def test_fmpy_simulate_ssp_runs_the_fused_scenario(archives, master) -> None:
 def test_fmpy_runs_the_plain_archive_at_constant_sea_state(archives) -> None:
     """AuvHeadingLoop.ssp (no top-level input) also runs in FMPy: SS1 throughout,
     so fusion keeps PID and never switches."""
-    trace = run_interop.run_fmpy_ssp(archives.loop, sea_state=None)
-    assert run_interop.switches(trace) == ()
+    trace = importers.run_fmpy_ssp(archives.loop, sea_state=None)
+    assert importers.switches(trace) == ()
     assert np.all(trace["controller.active_strategy"] == PID)
     error = np.degrees(np.abs(trace["plant.heading"][trace.time > 20.0] - math.radians(paper.STEP_DEG)))
     assert error.max() < 2.0  # holds the 8 deg heading at SS1
@@ -151,16 +146,16 @@ def run_libcosim_like_master(execution, tool: str, master):
     """Run a loaded libcosim execution and check it against our master: same
     steps, same switching, headings within LIBCOSIM_TOLERANCE_RAD."""
     assert execution.num_slaves() == 2
-    trace = run_interop.run_libcosim(execution, tool)
+    trace = importers.run_libcosim(execution, tool)
     assert np.array_equal(trace.steps, master.steps)
     assert_fused_switching(trace, master)
-    t, d = run_interop.heading_difference_deg(trace, master)
-    assert math.radians(d.max()) <= run_interop.LIBCOSIM_TOLERANCE_RAD
+    t, d = importers.heading_difference_deg(trace, master)
+    assert math.radians(d.max()) <= importers.LIBCOSIM_TOLERANCE_RAD
     return trace
 
 
 def test_libcosim_runs_the_ssp_like_our_master(archives, master) -> None:
-    trace = run_libcosim_like_master(run_interop.open_libcosim_ssp(archives.loop), "libcosim-ssp", master)
+    trace = run_libcosim_like_master(importers.open_libcosim_ssp(archives.loop), "libcosim-ssp", master)
     for name in ("controller.active_strategy", "controller.switch_count"):
         assert np.array_equal(trace[name], master[name]), name
     # libcosim samples an input after the step that used it; the master records
@@ -170,8 +165,8 @@ def test_libcosim_runs_the_ssp_like_our_master(archives, master) -> None:
 
 
 def test_libcosim_runs_the_osp_configuration_like_our_master(fmu_pair, master, tmp_path) -> None:
-    config = run_interop.osp_config(fmu_pair[0].parent, tmp_path)
-    trace = run_libcosim_like_master(run_interop.open_libcosim_osp(config), "libcosim-osp", master)
+    config = importers.osp_config(fmu_pair[0].parent, tmp_path)
+    trace = run_libcosim_like_master(importers.open_libcosim_osp(config), "libcosim-osp", master)
     assert np.array_equal(trace["controller.active_strategy"], master["controller.active_strategy"])
 
 
@@ -179,10 +174,10 @@ def test_libcosim_rejects_top_level_connections(archives) -> None:
     """Why there are two archives: libcosim's SSP parser needs a startElement
     on every connection, so the SeaStateInput variant (FMPy's) does not load."""
     with pytest.raises(RuntimeError, match="startElement"):
-        run_interop.open_libcosim_ssp(archives.sea_state_input)
+        importers.open_libcosim_ssp(archives.sea_state_input)
 
 
 def test_build_script_has_help() -> None:
-    out = subprocess.run([sys.executable, str(INTEROP / "build_ssp.py"), "--help"],
-                         capture_output=True, text=True, check=True).stdout
+    command = Path(sys.executable).parent / "auvsim-build-ssp"
+    out = subprocess.run([str(command), "--help"], capture_output=True, text=True, check=True).stdout
     assert "--fmu-dir" in out and "--out" in out

@@ -34,9 +34,9 @@ outside the band.
 
 Usage (from the repository root)::
 
-    .venv/bin/python interop/cross_check/generate_cross_check.py            # write interop/cross_check/<Model>/
-    .venv/bin/python interop/cross_check/generate_cross_check.py --check    # re-simulate, compare with the rule
-    .venv/bin/python interop/cross_check/generate_cross_check.py --out build/cross_check --layout
+    .venv/bin/auvsim-cross-check            # write interop/cross_check/<Model>/
+    .venv/bin/auvsim-cross-check --check    # re-simulate, compare with the rule
+    .venv/bin/auvsim-cross-check --out build/cross_check --layout
         # a complete cross-check tree fmus/2.0/cs/linux64/<tool>/<version>/<Model>/ including the .fmu
 """
 
@@ -53,8 +53,12 @@ from typing import Callable
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-REPO = HERE.parents[1]
+from ..paths import repo_root
+from . import INTEROP_DIR
+
+#: Where the committed artifacts live: ``interop/cross_check/<Model>/``.
+HERE = INTEROP_DIR / "cross_check"
+REPO = repo_root()
 
 #: Simulation settings written to every ``_ref.opt`` (the controller needs a
 #: multiple of its 0.01 s sample period; 0.1 s keeps the CSVs small).
@@ -327,7 +331,7 @@ README_TEMPLATE = """# {model}: FMI cross-check files
 
 Files in the layout of the FMI Cross-Check (github.com/modelica/fmi-cross-check,
 `fmus/2.0/cs/linux64/<tool>/<version>/{model}/`), made by
-`interop/cross_check/generate_cross_check.py` with FMPy {fmpy_version} from the
+`.venv/bin/auvsim-cross-check` (`auvsim.interop.cross_check`) with FMPy {fmpy_version} from the
 FMU built by `cargo run --release -p fmu-build` (`build/fmu/{model}.fmu`,
 GUID `{guid}`).
 
@@ -347,7 +351,7 @@ outside a band of +-10 % of the reference signal's range, widened over 2 % of
 the time span):
 
 ```sh
-.venv/bin/python interop/cross_check/generate_cross_check.py --check
+.venv/bin/auvsim-cross-check --check
 # or by hand:
 .venv/bin/fmpy simulate build/fmu/{model}.fmu --input-file {model}_in.csv \\
     --start-time {start} --stop-time {stop} --output-interval {step} --output-file {model}_out.csv
@@ -423,7 +427,7 @@ def check_model(fmu: Path, model_dir: Path, model: str) -> list[SignalCheck]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--fmu-dir", type=Path, default=Path(os.environ.get("AUV_FMU_DIR", REPO / "build" / "fmu")))
-    parser.add_argument("--out", type=Path, default=HERE, help="where <Model>/ folders go (default: this folder)")
+    parser.add_argument("--out", type=Path, default=HERE, help="where <Model>/ folders go (default: interop/cross_check)")
     parser.add_argument("--layout", action="store_true",
                         help="full cross-check tree fmus/2.0/cs/linux64/<tool>/<version>/<Model>/ with the .fmu")
     parser.add_argument("--check", action="store_true", help="re-simulate and compare instead of generating")

@@ -50,13 +50,12 @@ Coupling of each tool (what the comparison has to allow for):
 
 Usage::
 
-    .venv/bin/python interop/run_interop.py     # builds build/ssp/*.ssp, prints the agreement
+    .venv/bin/auvsim-run-interop    # builds build/ssp/*.ssp, prints the agreement
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -64,16 +63,12 @@ from pathlib import Path
 
 import numpy as np
 
-INTEROP_DIR = Path(__file__).resolve().parent
-if str(INTEROP_DIR) not in sys.path:
-    sys.path.insert(0, str(INTEROP_DIR))
-
-import build_ssp  # noqa: E402
-from auvsim import campaign, paper  # noqa: E402
-from auvsim.angles import ssa  # noqa: E402
-from auvsim.cosim import Experiment, simulate_closed_loop  # noqa: E402
-from auvsim.paths import controller_fmu_path, fmu_dir, plant_fmu_path  # noqa: E402
-from auvsim.profiles import sea_state_series  # noqa: E402
+from .. import campaign, paper
+from ..angles import ssa
+from ..cosim import Experiment, simulate_closed_loop
+from ..paths import controller_fmu_path, fmu_dir, plant_fmu_path, repo_root
+from ..profiles import sea_state_series
+from . import system_files
 
 #: Communication step of every run (s) and in libcosim's integer nanoseconds.
 STEP_SIZE: float = 0.01
@@ -99,8 +94,8 @@ SWITCH_TIME_TOLERANCE: float = 0.5 * STEP_SIZE
 #: heading a few thousandths of a degree apart can move the switch within it.
 FMPY_SWITCH_TIME_TOLERANCE: float = 1.0
 
-PLANT = build_ssp.PLANT
-CONTROLLER = build_ssp.CONTROLLER
+PLANT = system_files.PLANT
+CONTROLLER = system_files.CONTROLLER
 
 #: The variables every trace records, as (component, variable).
 RECORDED: tuple[tuple[str, str], ...] = (
@@ -217,7 +212,7 @@ def run_fmpy_ssp(
 
     inputs = {}
     if sea_state is not None:
-        inputs[build_ssp.SEA_STATE_CONNECTOR] = lambda t: sea_state(t + STEP_SIZE)
+        inputs[system_files.SEA_STATE_CONNECTOR] = lambda t: sea_state(t + STEP_SIZE)
     rows = simulate_ssp(
         str(ssp), start_time=0.0, stop_time=stop_time, step_size=STEP_SIZE,
         parameter_set=fmpy_parameter_set(ssp), input=inputs,
@@ -269,7 +264,7 @@ def open_libcosim_osp(config: Path):
 
 
 def run_libcosim(
-    execution, tool: str, scenario: Path | None = build_ssp.SCENARIO_FILE,
+    execution, tool: str, scenario: Path | None = system_files.SCENARIO_FILE,
     stop_time: float = paper.FUSED_DURATION,
 ) -> Trace:
     """Run a libcosim execution to ``stop_time`` with ``scenario`` loaded at t = 0.
@@ -339,12 +334,12 @@ def osp_config(fmu_directory: Path | None = None, out_dir: Path | None = None) -
         "controller": controller_fmu_path(directory).resolve(),
     }
     ns = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
-    tree = ET.parse(build_ssp.OSP_CONFIG)
+    tree = ET.parse(system_files.OSP_CONFIG)
     simulators = tree.getroot().findall("osp:Simulators/osp:Simulator", ns)
-    resolved = {s.get("name"): (build_ssp.OSP_CONFIG.parent / (s.get("source") or "")).resolve() for s in simulators}
+    resolved = {s.get("name"): (system_files.OSP_CONFIG.parent / (s.get("source") or "")).resolve() for s in simulators}
     if resolved == wanted:
-        return build_ssp.OSP_CONFIG
-    target_dir = Path(out_dir) if out_dir is not None else build_ssp.REPO_ROOT / "build" / "osp"
+        return system_files.OSP_CONFIG
+    target_dir = Path(out_dir) if out_dir is not None else repo_root() / "build" / "osp"
     target_dir.mkdir(parents=True, exist_ok=True)
     ET.register_namespace("", ns["osp"])
     for s in simulators:
@@ -386,7 +381,7 @@ def compare(trace: Trace, reference: Trace, windows: Sequence[float] = tuple(FMP
 
 def run_all(out_dir: Path | None = None) -> tuple[Trace, list[Trace]]:
     """Build the archives and run the master and the three importers."""
-    archives = build_ssp.build_ssp(out_dir)
+    archives = system_files.build_ssp(out_dir)
     master = run_master()
     runs = [run_fmpy_ssp(archives.sea_state_input)]
     execution = open_libcosim_ssp(archives.loop)
@@ -418,7 +413,7 @@ def format_report(master: Trace, runs: Sequence[Trace]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", type=Path, default=build_ssp.DEFAULT_OUT_DIR,
+    parser.add_argument("--out", type=Path, default=system_files.DEFAULT_OUT_DIR,
                         help="where to build the .ssp files (default: build/ssp)")
     args = parser.parse_args(argv)
     master, runs = run_all(args.out)

@@ -25,7 +25,7 @@ committed.  Build the FMUs first with ``cargo run --release -p fmu-build``.
 
 Usage::
 
-    .venv/bin/python interop/build_ssp.py [--fmu-dir DIR] [--out DIR]
+    .venv/bin/auvsim-build-ssp [--fmu-dir DIR] [--out DIR]
 """
 
 from __future__ import annotations
@@ -37,17 +37,17 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from auvsim.paths import (
+from . import INTEROP_DIR
+from ..paths import (
     BUILD_COMMAND,
     CONTROLLER_MODEL_IDENTIFIER,
     PLANT_MODEL_IDENTIFIER,
     controller_fmu_path,
     fmu_dir,
     plant_fmu_path,
+    repo_root,
 )
 
-INTEROP_DIR = Path(__file__).resolve().parent
-REPO_ROOT = INTEROP_DIR.parent
 
 #: Checked-in sources of the archives: ``SystemStructure.ssd`` and ``resources/*.ssv``.
 SSP_SOURCE_DIR: Path = INTEROP_DIR / "ssp"
@@ -59,7 +59,7 @@ SCENARIO_FILE: Path = INTEROP_DIR / "fused_scenario.json"
 OSP_CONFIG: Path = INTEROP_DIR / "OspSystemStructure.xml"
 
 #: Default output directory.
-DEFAULT_OUT_DIR: Path = REPO_ROOT / "build" / "ssp"
+DEFAULT_OUT_DIR: Path = repo_root() / "build" / "ssp"
 
 #: File names of the two archives.
 SSP_NAME = "AuvHeadingLoop.ssp"
@@ -140,7 +140,7 @@ def sea_state_input_ssd(ssd: bytes) -> bytes:
     ET.indent(root, space="  ")
     body = ET.tostring(root, encoding="unicode")
     note = (
-        "<!-- Derived by interop/build_ssp.py from interop/ssp/SystemStructure.ssd: plus a\n"
+        "<!-- Derived by auvsim.interop.system_files from interop/ssp/SystemStructure.ssd: plus a\n"
         "     top-level sea_state input connector wired to plant.sea_state and\n"
         "     controller.sea_state (for fmpy.ssp.simulate_ssp(..., input=...)). -->\n"
     )
@@ -192,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
         epilog=(
             f"Writes {SSP_NAME} (libcosim and FMPy; sea state changed by the importer, "
             f"see interop/fused_scenario.json) and {SSP_SEA_STATE_INPUT_NAME} (top-level "
-            "sea_state input, for fmpy.ssp.simulate_ssp). Run them with interop/run_interop.py."
+            "sea_state input, for fmpy.ssp.simulate_ssp). Run them with .venv/bin/auvsim-run-interop."
         ),
     )
     parser.add_argument("--fmu-dir", type=Path, default=None,
@@ -203,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         archives = build_ssp(args.out, args.fmu_dir)
     except FileNotFoundError as exc:
-        print(f"build_ssp: {exc}", file=sys.stderr)
+        print(f"auvsim-build-ssp: {exc}", file=sys.stderr)
         return 1
     for path in (archives.loop, archives.sea_state_input):
         print(path)
