@@ -1,8 +1,12 @@
-"""Shared fixtures: the built FMUs (never skipped).
+"""Shared fixtures: the built FMUs (never skipped), and the two test tiers.
 
 The FMUs are looked up in ``build/fmu`` (or ``$AUV_FMU_DIR``).  If one is
 missing the depending tests FAIL with the command that builds them: a green
 run must mean the FMUs were exercised.
+
+Tiers: every test that asks for an FMU fixture (directly or through another
+fixture) is marked ``fmu``; the rest are the fast tier, which needs no FMU
+(``pytest -m "not fmu"``, a few seconds). ``pytest -m fmu`` runs the FMU tier.
 """
 
 from __future__ import annotations
@@ -19,6 +23,23 @@ from auvsim.paths import BUILD_COMMAND, controller_fmu_path, plant_fmu_path, rep
 
 #: The second vendor's plant: a pythonfmu Nomoto model (interop/plant_swap/).
 NOMOTO_SOURCE = repo_root() / "interop" / "plant_swap" / "NomotoHeadingPlant.py"
+
+
+#: The fixtures that hand out a built FMU: a test using any of them is in the FMU tier.
+FMU_FIXTURES: frozenset[str] = frozenset({"plant_fmu", "controller_fmu", "fmu_pair", "nomoto_fmu"})
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line("markers", "fmu: needs the built FMUs (the FMU tier; the rest is the fast tier)")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        # Also a fixture named by a parameter and fetched with request.getfixturevalue.
+        params = getattr(getattr(item, "callspec", None), "params", {})
+        wanted = set(getattr(item, "fixturenames", ())) | {v for v in params.values() if isinstance(v, str)}
+        if FMU_FIXTURES.intersection(wanted):
+            item.add_marker(pytest.mark.fmu)
 
 
 def _require(path: Path) -> Path:

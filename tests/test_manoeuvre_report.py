@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from auvsim import manoeuvres as mv
-from auvsim.campaign import STRATEGY_CODES
+from auvsim.strategies import CODES as STRATEGY_CODES
 from auvsim.manoeuvre_report import fmt_deg, format_manoeuvre_section, plot_manoeuvres
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 
 from auvsim import manoeuvres as mv
-from auvsim.campaign import run_jobs
+from auvsim import strategies
+from auvsim.runners import run_jobs
 
 SEEDS = range(1, 4)
 
@@ -44,7 +45,7 @@ def _param(case: mv.MatrixCase) -> object:
 def matrix(fmu_pair: tuple[Path, Path]) -> tuple[dict, list[mv.Verdict]]:
     runs = run_jobs(CASES, SEEDS, mv.experiment, mv.keep, *fmu_pair, progress=False)
     groups = mv.group(runs)
-    return groups, mv.criteria(groups, mv.declared_schedule(str(fmu_pair[1])))
+    return groups, mv.criteria(groups, strategies.declared_schedule(str(fmu_pair[1])))
 
 
 @pytest.mark.parametrize("case", [_param(c) for c in FUSION_CASES])

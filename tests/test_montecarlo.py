@@ -143,3 +143,28 @@ def test_intervals_and_seed_parsing() -> None:
     assert cli.parse_seeds("3") == [1, 2, 3]
     assert cli.parse_seeds("5-7") == [5, 6, 7]
     assert cli.parse_seeds("4,9") == [4, 9]
+
+
+def test_process_pool_back_end_and_contained_failures(tmp_path: Path, fmu_pair: tuple[Path, Path]) -> None:
+    """``--backend pool``: the same campaign without Dask; a grid value the
+    controller refuses makes failed rows (with the FMU's reason), not a crash."""
+    plant, controller = fmu_pair
+    grid = tmp_path / "grid.json"
+    grid.write_text(json.dumps({"controller.foadrc_memory": [1000, -3]}))
+    out = tmp_path / "mc"
+    code = cli.main([
+        "--backend", "pool", "--workers", "2", "--scenario", "hold", "--sea-states", "2", "--strategies", "FOADRC",
+        "--seeds", "2", "--grid", str(grid), "--out", str(out), "--no-progress", "--no-plots",
+        "--plant-fmu", str(plant), "--controller-fmu", str(controller),
+    ])
+    assert code == 1, "failed runs make the command fail"
+    rows = read_rows(out / "runs.csv")
+    assert [int(r["index"]) for r in rows] == [0, 1, 2, 3]
+    good = [r for r in rows if r["controller.foadrc_memory"] == "1000"]
+    bad = [r for r in rows if r["controller.foadrc_memory"] == "-3"]
+    assert len(good) == len(bad) == 2
+    assert all(r["error"] == "" and 0.0 < float(r["sse_peak_deg"]) < 5.0 for r in good)
+    assert all("foadrc_memory" in r["error"] and r["sse_peak_deg"] == "" for r in bad), bad
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["backend"] == "pool" and summary["failed"] == 2 and summary["runs"] == 4
+    assert "## 2 failed runs" in (out / "summary.md").read_text()

@@ -11,8 +11,10 @@ from pathlib import Path
 import pytest
 
 from auvsim import paper
-from auvsim.analysis import SCHEDULED_STRATEGIES, PaperTables, analyse, best_fixed_strategies, segment_ratios
-from auvsim.campaign import STRATEGY_CODES, fused_cases, run_campaign, step_cases
+from auvsim.analysis import PaperTables, analyse, best_fixed_strategies, segment_ratios
+from auvsim.campaign import fused_cases, run_paper_cases, step_cases
+from auvsim.paper import FUSED_SCHEDULED_STRATEGIES
+from auvsim.strategies import CODES as STRATEGY_CODES
 
 SEEDS = range(1, 101)
 STRATEGIES = ("PID", "ADRC", "FOADRC")
@@ -20,7 +22,7 @@ STRATEGIES = ("PID", "ADRC", "FOADRC")
 
 @pytest.fixture(scope="module")
 def tables(fmu_pair: tuple[Path, Path]) -> PaperTables:
-    records = run_campaign(step_cases() + fused_cases(), SEEDS, *fmu_pair, progress=False)
+    records = run_paper_cases(step_cases() + fused_cases(), SEEDS, *fmu_pair, progress=False)
     return analyse(records)
 
 
@@ -79,7 +81,7 @@ def test_fig9_fusion_rmse_is_below_pid_and_adrc(tables: PaperTables) -> None:
 def test_fig9_each_segment_is_within_25_percent_of_the_scheduled_strategy(tables: PaperTables) -> None:
     """Fusion against the strategy the schedule (and the paper) assigns to each
     sea state: PID at SS1, ADRC at SS3, FOADRC at SS4."""
-    ratios = segment_ratios(tables.fused["fusion"], tables, SCHEDULED_STRATEGIES)
+    ratios = segment_ratios(tables.fused["fusion"], tables, FUSED_SCHEDULED_STRATEGIES)
     assert max(ratios) <= 1.25, ratios
 
 

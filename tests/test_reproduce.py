@@ -55,9 +55,9 @@ def test_reproduce_writes_the_report_metrics_runs_and_figures(fmu_pair: tuple[Pa
 def test_a_refused_parameter_in_a_campaign_worker_comes_back_named(fmu_pair: tuple[Path, Path]) -> None:
     """A worker's error reaches the caller as a CoSimulationError naming the
     parameters, not as a broken process pool."""
-    from auvsim.campaign import Case, run_campaign
+    from auvsim.campaign import Case, run_paper_cases
     from auvsim.cosim import CoSimulationError
 
     with pytest.raises(CoSimulationError, match=r"setting the AuvHeadingPlant parameters .*'wave_gain': -1\.0"):
-        run_campaign([Case("ss3", "PID")], [1], *fmu_pair, workers=1, progress=False,
+        run_paper_cases([Case("ss3", "PID")], [1], *fmu_pair, workers=1, progress=False,
                      calibration={"wave_gain": -1.0})

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from auvsim import sea_trials as st
+from auvsim import strategies
 
 #: Seeds of the FMU tests: 6 per scenario keep the test to a few seconds.
 SEEDS = range(1, 7)
@@ -166,7 +167,7 @@ def test_the_turn_goes_the_short_way(trials: st.SeaTrialResults) -> None:
 
 
 def test_the_law_switches_once_at_the_intended_time(trials: st.SeaTrialResults) -> None:
-    codes = st.STRATEGY_CODES
+    codes = strategies.CODES
     for summary in trials.summaries.values():
         sc = summary.scenario
         for run in summary.runs:

@@ -25,10 +25,6 @@ from .campaign import STEADY_START, RunRecord, by_case
 
 #: Wave period of the paper-mode wave model, s (w0 = 0.8 rad/s).
 WAVE_PERIOD: float = metrics.WAVE_PERIOD
-#: Time after each sea-state change before the segment's steady window opens, s.
-SEGMENT_SETTLE: float = 4.0
-#: The fused run's sea-state segments.
-SEGMENTS: tuple[tuple[float, float], ...] = ((0.0, 12.0), (12.0, 24.0), (24.0, 36.0))
 
 
 @dataclass(frozen=True)
@@ -109,8 +105,8 @@ def overshoot(runs: Sequence[RunRecord]) -> float:
 
 
 def fused_row(runs: Sequence[RunRecord]) -> FusedRow:
-    per_run = [metrics.segment_steady_errors(r.time, r.error_deg, SEGMENTS, SEGMENT_SETTLE) for r in runs]
-    segment_peak = tuple(Spread.of(errors[i].peak_abs for errors in per_run) for i in range(len(SEGMENTS)))
+    per_run = [metrics.segment_steady_errors(r.time, r.error_deg, paper.FUSED_SEGMENTS, paper.SEGMENT_SETTLE) for r in runs]
+    segment_peak = tuple(Spread.of(errors[i].peak_abs for errors in per_run) for i in range(len(paper.FUSED_SEGMENTS)))
     rmse = Spread.of(metrics.rmse(r.heading_deg, r.reference_deg) for r in runs)
     if runs[0].case.strategy != "fusion":
         return FusedRow(segment_peak, rmse)
@@ -128,15 +124,12 @@ def fused_row(runs: Sequence[RunRecord]) -> FusedRow:
     )
 
 
-#: The strategy the sea-state schedule (and the paper, Section 3.4) assigns to
-#: each segment of the fused run.
-SCHEDULED_STRATEGIES: tuple[str, ...] = ("PID", "ADRC", "FOADRC")
 
 
 def best_fixed_strategies(tables: PaperTables) -> tuple[str, ...]:
     """Per segment, the fixed strategy with the lowest seed-mean steady error."""
     return tuple(
-        min(paper.STRATEGIES, key=lambda s: tables.fused[s].segment_peak[i].mean) for i in range(len(SEGMENTS))
+        min(paper.STRATEGIES, key=lambda s: tables.fused[s].segment_peak[i].mean) for i in range(len(paper.FUSED_SEGMENTS))
     )
 
 
@@ -174,6 +167,6 @@ def analyse(records: Iterable[RunRecord]) -> PaperTables:
 
 
 __all__ = [
-    "SCHEDULED_STRATEGIES", "FusedRow", "PaperTables", "Spread", "SteadyCell", "analyse", "best_fixed_strategies",
+    "FusedRow", "PaperTables", "Spread", "SteadyCell", "analyse", "best_fixed_strategies",
     "overshoot", "response_time", "segment_ratios",
 ]

@@ -1,7 +1,7 @@
 """The paper's scenarios (Section 4.1; docs/design.md, Scenarios and metrics) run over many
 seeds on the built FMUs, in parallel worker processes.
 
-A :class:`Case` is a scenario and a strategy; :func:`run_campaign` runs every
+A :class:`Case` is a scenario and a strategy; :func:`run_paper_cases` runs every
 case for every seed and returns one :class:`RunRecord` per run with the
 signals the metrics, tables and figures need (degrees, unwrapped headings).
 
@@ -26,27 +26,19 @@ from __future__ import annotations
 
 import functools
 import math
-import multiprocessing
-import os
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
 
 import numpy as np
 
-from . import paper
+from . import paper, strategies
 from .angles import ssa_deg
-from .cosim import ClosedLoop, CoSimResult, Experiment
+from .cosim import CoSimResult, Experiment
 from .profiles import StepReference
+from .runners import run_jobs
 from .scenarios import NO_DISTURBANCE_PLANT_PARAMETERS
 
-Case_ = TypeVar("Case_")
-Record_ = TypeVar("Record_")
-
-#: Values of the controller's ``strategy`` parameter.
-STRATEGY_CODES: dict[str, int] = {"fusion": 0, "PID": 1, "ADRC": 2, "FOADRC": 3}
 #: Sea-state code of each step scenario.
 SCENARIO_CODES: dict[str, int] = {"no_disturbance": 0, "ss1": 1, "ss3": 3, "ss4": 4}
 #: Parameters tuned for the reproduction, with the reason; the report lists
@@ -156,7 +148,7 @@ def switching_variant_cases() -> list[Case]:
 def experiment(case: Case, seed: int, calibration: Mapping[str, float] | None = None) -> Experiment:
     """The co-simulation of `case` with plant seed `seed`; `calibration`
     replaces the values of :data:`CALIBRATION` (scripts/calibrate_wave_gain.py)."""
-    controller = {"strategy": STRATEGY_CODES[case.strategy], **(SWITCHING_VARIANTS[case.variant] if case.variant else {})}
+    controller = {"strategy": strategies.CODES[case.strategy], **(SWITCHING_VARIANTS[case.variant] if case.variant else {})}
     plant = {"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()}, **(calibration or {})}
     step = math.radians(paper.STEP_DEG)
     if case.scenario == "fused":
@@ -189,56 +181,7 @@ def record(case: Case, seed: int, result: CoSimResult) -> RunRecord:
     )
 
 
-_worker_loop: ClosedLoop | None = None
-
-#: Most runs handed to a worker at once.
-MAX_CHUNK: int = 8
-
-
-def _start_worker(plant_fmu: str, controller_fmu: str) -> None:
-    global _worker_loop
-    _worker_loop = ClosedLoop(plant_fmu, controller_fmu)
-
-
-def _run_job(job: tuple[Callable[[Any, int], Experiment], Callable[[Any, int, CoSimResult], Any], Any, int]) -> Any:
-    build, keep, case, seed = job
-    assert _worker_loop is not None, "worker not started"
-    return keep(case, seed, _worker_loop.run(build(case, seed)))
-
-
-def run_jobs(
-    cases: Sequence[Case_],
-    seeds: Iterable[int],
-    build: Callable[[Case_, int], Experiment],
-    keep: Callable[[Case_, int, CoSimResult], Record_],
-    plant_fmu: str | Path,
-    controller_fmu: str | Path,
-    workers: int | None = None,
-    progress: bool = True,
-) -> list[Record_]:
-    """Run ``build(case, seed)`` for every case and seed on worker processes
-    and return ``keep(case, seed, result)`` of each, in job order. Each worker
-    reuses one loaded pair of FMUs (``fmi2Reset`` between runs). `build` and
-    `keep` must be picklable (module-level functions or partials of them)."""
-    jobs = [(build, keep, case, seed) for case in cases for seed in seeds]
-    workers = workers or min(len(jobs), os.cpu_count() or 1)
-    # Workers from a fork server, not forked from this process: a fork of a
-    # process that runs other threads (a libcosim execution, a Dask cluster,
-    # a test runner's helpers) can inherit a held lock and hang.
-    context = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(workers, mp_context=context, initializer=_start_worker,
-                             initargs=(str(plant_fmu), str(controller_fmu))) as pool:
-        # Small chunks: a run costs milliseconds to a second, so the last chunk
-        # decides how long one worker waits for the other at the end.
-        results = pool.map(_run_job, jobs, chunksize=max(1, min(MAX_CHUNK, len(jobs) // (8 * workers))))
-        if progress:
-            from tqdm import tqdm
-
-            results = tqdm(results, total=len(jobs), desc="co-simulations", unit="run")
-        return list(results)
-
-
-def run_campaign(
+def run_paper_cases(
     cases: Sequence[Case],
     seeds: Iterable[int],
     plant_fmu: str | Path,
@@ -247,9 +190,9 @@ def run_campaign(
     progress: bool = True,
     calibration: Mapping[str, float] | None = None,
 ) -> list[RunRecord]:
-    """Run every paper case for every seed (:func:`run_jobs` with
-    :func:`experiment` and :func:`record`). `calibration` replaces values of
-    :data:`CALIBRATION`."""
+    """Run every paper case for every seed (:func:`auvsim.runners.run_jobs`
+    with :func:`experiment` and :func:`record`). `calibration` replaces values
+    of :data:`CALIBRATION`."""
     build = functools.partial(experiment, calibration=calibration)
     return run_jobs(cases, seeds, build, record, plant_fmu, controller_fmu, workers, progress)
 
@@ -266,5 +209,5 @@ def by_case(records: Iterable[RunRecord]) -> dict[Case, list[RunRecord]]:
 
 __all__ = [
     "CALIBRATION", "SWITCHING_VARIANTS", "TUNED_DEFAULTS", "Case", "RunRecord", "STEADY_START", "STEP_DURATION",
-    "by_case", "experiment", "fused_cases", "record", "run_campaign", "run_jobs", "step_cases", "switching_variant_cases",
+    "by_case", "experiment", "fused_cases", "record", "run_paper_cases", "step_cases", "switching_variant_cases",
 ]

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import analysis, metrics
+from . import analysis, metrics, paper
 from .campaign import RunRecord
 
 #: Columns of every run's CSV.
@@ -47,7 +47,7 @@ def write_metrics(runs: Iterable[RunRecord], path: Path) -> Path:
             fused = run.case.scenario == "fused"
             steady = analysis.steady_error(run) if not fused else None
             segments = [e.peak_abs for e in metrics.segment_steady_errors(
-                run.time, run.error_deg, analysis.SEGMENTS, analysis.SEGMENT_SETTLE)] if fused else ["", "", ""]
+                run.time, run.error_deg, paper.FUSED_SEGMENTS, paper.SEGMENT_SETTLE)] if fused else ["", "", ""]
             switches = int(np.count_nonzero(np.diff(run.active_strategy))) if fused else ""
             writer.writerow([
                 run.case.scenario, run.case.strategy, run.case.variant, run.seed,

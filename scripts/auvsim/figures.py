@@ -1,7 +1,7 @@
 """The paper's Section 4.1 figures (Fig. 7-9) from the campaign's runs.
 
 Every function takes the :class:`~auvsim.campaign.RunRecord` list returned by
-:func:`~auvsim.campaign.run_campaign` (any mix of cases and seeds) and writes
+:func:`~auvsim.campaign.run_paper_cases` (any mix of cases and seeds) and writes
 PNG files (matplotlib Agg backend, no display needed):
 
 * :func:`fig7_wave_heights`: ``fig7_wave_height.png``, the wave elevation of
@@ -29,7 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (after selecting the backend)
 import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 
-from . import metrics, paper  # noqa: E402
+from . import metrics, paper, strategies  # noqa: E402
 from .campaign import STEADY_START, Case, RunRecord, by_case  # noqa: E402
 
 #: Resolution of every PNG.
@@ -44,14 +44,10 @@ CASE_TITLES: dict[str, str] = {
 }
 #: Fig. 8 sub-figure letter of each step scenario.
 CASE_LETTERS: dict[str, str] = {"no_disturbance": "a", "ss1": "b", "ss3": "c", "ss4": "d"}
-#: Value of ``active_strategy`` of each fixed strategy.
-STRATEGY_VALUES: dict[str, int] = {"PID": 1, "ADRC": 2, "FOADRC": 3}
 #: Smallest half-height of the Fig. 8 zoom around the target, deg.
 ZOOM_MIN_HALF_RANGE: float = 0.1
 #: Wave period of the paper-mode wave model, s (w0 = 0.8 rad/s), used to smooth |e| in Fig. 9.
 WAVE_PERIOD: float = metrics.WAVE_PERIOD
-#: The fused run's sea-state segments (s, s, code).
-FUSED_SEGMENTS: tuple[tuple[float, float, int], ...] = ((0.0, 12.0, 1), (12.0, 24.0, 3), (24.0, 36.0, 4))
 
 
 # ------------------------------------------------------------------ helpers
@@ -116,7 +112,7 @@ def _save(fig: plt.Figure, path: Path) -> Path:
 
 def _shade_segments(ax: Axes, label: bool = False) -> None:
     """Sea-state segments of the fused run as light bands with SS labels."""
-    for start, end, code in FUSED_SEGMENTS:
+    for (start, end), (_, code) in zip(paper.FUSED_SEGMENTS, paper.FUSED_SCHEDULE):
         ax.axvspan(start, end, color=SEA_STATE_COLORS[code], alpha=0.06, lw=0)
         if start > 0:
             ax.axvline(start, color="0.5", lw=0.8, ls=":")
@@ -346,15 +342,15 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
     in SS1). Writes ``out/fig9_fusion.png`` and returns its path.
     """
     groups = by_case(records)
-    strategies = (*paper.STRATEGIES, "fusion")
-    cases = [Case("fused", s) for s in strategies]
+    shown = (*strategies.FIXED, strategies.FUSION)
+    cases = [Case("fused", s) for s in shown]
     seed = _pick_seed(groups, cases, seed)
     fig, (ax_h, ax_ss, ax_act, ax_e) = plt.subplots(
         4, 1, figsize=(11, 11), sharex=True, constrained_layout=True, height_ratios=(2.2, 0.8, 0.9, 1.8))
 
     reference_drawn = False
     n_seeds = 0
-    for strategy, case in zip(strategies, cases):
+    for strategy, case in zip(shown, cases):
         run = _run(groups, case, seed)
         if run is None:
             continue
@@ -406,7 +402,7 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
         ax_act.legend(loc="lower right", fontsize=8)
     else:
         _no_data(ax_act, "the fusion strategy")
-    ax_act.set_yticks(list(STRATEGY_VALUES.values()), list(STRATEGY_VALUES))
+    ax_act.set_yticks([strategies.CODES[s] for s in strategies.FIXED], list(strategies.FIXED))
     ax_act.set_ylim(0.5, 3.5)
     ax_act.set_ylabel("active strategy")
     ax_act.set_title("(c) fusion: active strategy vs time (every seed overlaid)", fontsize=10)

@@ -11,7 +11,7 @@
   strategy.
 
 Both take the :class:`~auvsim.manoeuvres.ManoeuvreRun` list returned by
-:func:`auvsim.campaign.run_jobs` over :func:`auvsim.manoeuvres.matrix_cases`
+:func:`auvsim.runners.run_jobs` over :func:`auvsim.manoeuvres.matrix_cases`
 (any subset of cases and seeds).
 """
 
@@ -24,10 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import angles
-from .figures import COLORS, STRATEGY_VALUES, _save  # selects matplotlib's Agg backend
+from . import angles, strategies
+from .figures import COLORS, _save  # selects matplotlib's Agg backend
 from .manoeuvres import (
-    FIXED,
     MANOEUVRES,
     MIN_DWELL,
     PEAK_RATIO,
@@ -40,7 +39,6 @@ from .manoeuvres import (
     criteria,
     group,
     sea_change_manoeuvre,
-    strategy_name,
 )
 
 import matplotlib.pyplot as plt  # noqa: E402  (after auvsim.figures selected the backend)
@@ -157,7 +155,7 @@ def _verdicts(groups: Mapping[GroupKey, list[ManoeuvreRun]], schedule: Mapping[i
         final = fused[0].case.final_code
         if final not in schedule:
             continue
-        scheduled = strategy_name(schedule[final])
+        scheduled = strategies.name_of(schedule[final])
         needed = [(name, code, scheduled, True), (name, code, "PID", True)]
         if all(k in groups for k in needed):
             complete[key] = fused
@@ -211,7 +209,7 @@ def _intro(runs: Sequence[ManoeuvreRun], manoeuvres: Sequence[Manoeuvre]) -> lis
 
 
 _HEADER = ("code", "code to controller", "scheduled", "fusion peak |e|", "fusion |mean e| (worst seed)",
-           "fusion RMSE", "switches per seed", *(f"{s} peak / RMSE" for s in FIXED), "fusion / scheduled", "verdict")
+           "fusion RMSE", "switches per seed", *(f"{s} peak / RMSE" for s in strategies.FIXED), "fusion / scheduled", "verdict")
 
 
 def _fixed_cell(groups: Mapping[GroupKey, list[ManoeuvreRun]], key: GroupKey, told: bool) -> str:
@@ -227,14 +225,14 @@ def _row(groups: Mapping[GroupKey, list[ManoeuvreRun]], verdicts: Mapping[GroupK
     key = (manoeuvre.name, code, "fusion", told)
     fused = groups.get(key, [])
     final = manoeuvre.sea_change[1] if manoeuvre.sea_change else code
-    scheduled = strategy_name(schedule[final]) if final in schedule else DASH
+    scheduled = strategies.name_of(schedule[final]) if final in schedule else DASH
     w = [r.window(told) for r in fused]
     verdict = verdicts.get(key)
     return [
         _code_label(manoeuvre, code), "told" if told else "unknown", scheduled,
         fmt_deg(_seed_mean([x.peak for x in w])), fmt_deg(max((abs(x.mean) for x in w), default=math.nan)),
         fmt_deg(_seed_mean([x.rmse for x in w])), fmt_range([len(r.switches) for r in fused]),
-        *(_fixed_cell(groups, (manoeuvre.name, code, s, True), told) for s in FIXED),
+        *(_fixed_cell(groups, (manoeuvre.name, code, s, True), told) for s in strategies.FIXED),
         fmt_ratio(verdict.ratio_to_scheduled if verdict else None), verdict_text(verdict),
     ]
 
@@ -277,7 +275,7 @@ def format_manoeuvre_section(runs: Sequence[ManoeuvreRun], schedule: Mapping[int
     Args:
         runs: the matrix's runs (any subset of :func:`~auvsim.manoeuvres.matrix_cases` and seeds).
         schedule: the fusion's strategy code per sea-state code
-            (:func:`~auvsim.manoeuvres.declared_schedule`).
+            (:func:`~auvsim.strategies.declared_schedule`).
     """
     runs = list(runs)
     if not runs:
@@ -348,7 +346,7 @@ def _error(run: ManoeuvreRun) -> np.ndarray:
 _CURVES: tuple[tuple[str, str, bool, str, float, float, float], ...] = (
     ("fusion (code told)", "fusion", True, "-", 3.4, 0.4, 2.0),
     ("fusion (code unknown)", "fusion", False, "--", 2.4, 1.0, 2.5),
-    *((s, s, True, "-", 1.2, 1.0, 3.0) for s in FIXED),
+    *((s, s, True, "-", 1.2, 1.0, 3.0) for s in strategies.FIXED),
 )
 
 
@@ -401,7 +399,7 @@ def _plot_active(ax: Axes, groups: Mapping[GroupKey, list[ManoeuvreRun]], manoeu
             run = next((r for r in runs if r.seed == seed), runs[0])
             ax.step(run.trace_time, run.trace_active, where="post", color=COLORS["fusion"], ls=ls, lw=lw,
                     alpha=0.45 if told else 1.0)
-    ax.set_yticks(list(STRATEGY_VALUES.values()), list(STRATEGY_VALUES))
+    ax.set_yticks([strategies.CODES[s] for s in strategies.FIXED], list(strategies.FIXED))
     ax.set_ylim(0.5, 3.5)
     ax.set_xlim(0.0, manoeuvre.stop_time)
 

@@ -45,15 +45,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import angles, metrics
-from .campaign import CALIBRATION, STRATEGY_CODES
+from . import angles, metrics, strategies
+from .campaign import CALIBRATION
 from .cosim import CoSimResult, Experiment
 from .profiles import PiecewiseReference
 
 #: Sea-state codes of the matrix.
 CODES: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
-#: Fixed strategies and the fusion.
-FIXED: tuple[str, ...] = ("PID", "ADRC", "FOADRC")
 #: Hold the estimator needs for its first estimate: the controller's default
 #: estimator_averaging_time.
 FIRST_ESTIMATE: float = 25.0
@@ -186,7 +184,7 @@ def matrix_cases(manoeuvres: Iterable[Manoeuvre] | None = None, codes: Iterable[
     cells += [(sea_change_manoeuvre(after), before) for before, after in sea_changes]
     out: list[MatrixCase] = []
     for m, code in cells:
-        out += [MatrixCase(m, code, s) for s in FIXED]
+        out += [MatrixCase(m, code, s) for s in strategies.FIXED]
         out += [MatrixCase(m, code, "fusion", True), MatrixCase(m, code, "fusion", False)]
     return out
 
@@ -202,7 +200,7 @@ def experiment(case: MatrixCase, seed: int) -> Experiment:
         stop_time=case.stop_time, reference=m.reference(), sea_state=schedule,
         plant_parameters={"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()},
                           "initial_heading": math.radians(m.initial_heading_deg) % (2.0 * math.pi)},
-        controller_parameters={"strategy": STRATEGY_CODES[case.strategy]},
+        controller_parameters={"strategy": strategies.CODES[case.strategy]},
         controller_knows_sea_state=case.told,
     )
 
@@ -364,10 +362,6 @@ class Verdict:
         return out
 
 
-def strategy_name(code: int) -> str:
-    return next(name for name, value in STRATEGY_CODES.items() if value == code)
-
-
 def criteria(groups: Mapping[tuple[str, int, str, bool], list[ManoeuvreRun]],
              schedule: Mapping[int, int]) -> list[Verdict]:
     """The criteria of every fusion case in `groups` (needs the fixed laws'
@@ -378,7 +372,7 @@ def criteria(groups: Mapping[tuple[str, int, str, bool], list[ManoeuvreRun]],
         if strategy != "fusion":
             continue
         case = fused[0].case
-        scheduled = strategy_name(schedule[case.final_code])
+        scheduled = strategies.name_of(schedule[case.final_code])
         reference = groups[(name, code, scheduled, True)]
         pid = groups[(name, code, "PID", True)]
         by_seed = {r.seed: r.window(told) for r in reference}
@@ -397,17 +391,8 @@ def criteria(groups: Mapping[tuple[str, int, str, bool], list[ManoeuvreRun]],
     return verdicts
 
 
-def declared_schedule(controller_fmu: str) -> dict[int, int]:
-    """The fusion's strategy per sea-state code from the controller's
-    modelDescription (``schedule_code_N`` start values)."""
-    from fmpy import read_model_description
-
-    variables = {v.name: v for v in read_model_description(str(controller_fmu)).modelVariables}
-    return {code: int(variables[f"schedule_code_{code}"].start) for code in range(10)}
-
-
 __all__ = [
-    "CODES", "FIRST_ESTIMATE", "FIXED", "MANOEUVRES", "PEAK_RATIO", "SEA_CHANGES", "CellSummary", "Manoeuvre",
-    "ManoeuvreRun", "MatrixCase", "Verdict", "WindowFigures", "criteria", "declared_schedule", "experiment", "group", "keep",
+    "CODES", "FIRST_ESTIMATE", "MANOEUVRES", "PEAK_RATIO", "SEA_CHANGES", "CellSummary", "Manoeuvre",
+    "ManoeuvreRun", "MatrixCase", "Verdict", "WindowFigures", "criteria", "experiment", "group", "keep",
     "matrix_cases", "sea_change_manoeuvre", "summarise",
 ]

@@ -3,8 +3,10 @@ docs/design.md (Scenarios and metrics) reads them: degrees, seconds and percent.
 
 from __future__ import annotations
 
+from .strategies import FIXED
+
 #: Strategy names in the order of the paper's tables.
-STRATEGIES: tuple[str, ...] = ("PID", "ADRC", "FOADRC")
+STRATEGIES: tuple[str, ...] = FIXED
 
 #: The four single-sea-state cases of Fig. 8 (a-d).
 STEP_CASES: tuple[str, ...] = ("no_disturbance", "ss1", "ss3", "ss4")
@@ -33,3 +35,13 @@ STEP_DEG: float = 8.0
 #: Fig. 9: sea state 1 for 0-12 s, 3 for 12-24 s, 4 for 24-36 s.
 FUSED_SCHEDULE: tuple[tuple[float, int], ...] = ((0.0, 1), (12.0, 3), (24.0, 4))
 FUSED_DURATION: float = 36.0
+
+#: The fused run's sea-state segments ``(start, end)`` in s, one per schedule entry.
+FUSED_SEGMENTS: tuple[tuple[float, float], ...] = tuple(
+    (start, end) for (start, _), end in zip(FUSED_SCHEDULE, (*(t for t, _ in FUSED_SCHEDULE[1:]), FUSED_DURATION))
+)
+#: A segment's steady window opens this long after its sea-state change, s
+#: (docs/design.md, Scenarios and metrics).
+SEGMENT_SETTLE: float = 4.0
+#: The law the paper's schedule runs in each fused segment (SS1, SS3, SS4).
+FUSED_SCHEDULED_STRATEGIES: tuple[str, ...] = ("PID", "ADRC", "FOADRC")

@@ -26,18 +26,15 @@ from collections import Counter
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 
-from . import paper
+from . import paper, strategies
 from .analysis import (
-    SCHEDULED_STRATEGIES,
-    SEGMENT_SETTLE,
-    SEGMENTS,
     FusedRow,
     PaperTables,
     Spread,
     best_fixed_strategies,
     segment_ratios,
 )
-from .campaign import STEADY_START, STEP_DURATION, STRATEGY_CODES, SWITCHING_VARIANTS
+from .campaign import STEADY_START, STEP_DURATION, SWITCHING_VARIANTS
 
 TITLE = "AUV heading control: reproduction of the paper's Section 4.1 (Tables 3-5, Fig. 7-9)"
 
@@ -138,11 +135,11 @@ def _versus_paper(
     """Header and rows of a strategy x case table with three columns per case
     (ours, paper, ratio) filled by ``cells(strategy, case)``."""
     keys = list(keys)
-    scenarios, strategies = _scenarios(sc for _, sc in keys), _strategies(st for st, _ in keys)
+    scenarios, shown = _scenarios(sc for _, sc in keys), _strategies(st for st, _ in keys)
     header = ["Strategy"]
     for sc in scenarios:
         header += [f"{CASE_NAMES.get(sc, sc)}: ours{unit}", f"paper{unit}", "ratio"]
-    rows = [[st, *(c for sc in scenarios for c in cells(st, sc))] for st in strategies]
+    rows = [[st, *(c for sc in scenarios for c in cells(st, sc))] for st in shown]
     return header, rows
 
 
@@ -192,10 +189,10 @@ def format_table3(tables: PaperTables) -> str:
 def format_steady_statistics(tables: PaperTables) -> str:
     """The other steady-window statistics: peak |e| range, mean |e|, |mean e|, RMS e (deg)."""
     scenarios = _scenarios(sc for _, sc in tables.table3)
-    strategies = _strategies(st for st, _ in tables.table3)
+    shown = _strategies(st for st, _ in tables.table3)
     header = ["Strategy", "Statistic", *[CASE_NAMES.get(sc, sc) for sc in scenarios]]
     rows = []
-    for st in strategies:
+    for st in shown:
         for label, pick in (("peak |e| min-max over seeds", None), ("mean |e|", "mean_abs"),
                             ("|mean e|", "abs_mean"), ("RMS e", "rms")):
             row = [st, label]
@@ -247,7 +244,7 @@ def format_table5(tables: PaperTables) -> str:
 
 
 def _segment_label(start: float, end: float, code: int) -> str:
-    return f"SS{code} peak |e| ({start + SEGMENT_SETTLE:g}-{end:g} s)"
+    return f"SS{code} peak |e| ({start + paper.SEGMENT_SETTLE:g}-{end:g} s)"
 
 
 def _switch_counts(row: FusedRow) -> str:
@@ -263,7 +260,7 @@ def _strategy_sequences(row: FusedRow) -> str:
         return DASH
     counts = Counter(row.strategy_sequences)
     total = len(row.strategy_sequences)
-    names = {code: name for name, code in STRATEGY_CODES.items()}
+    names = {code: name for name, code in strategies.CODES.items()}
     return ", ".join(" -> ".join(names.get(v, str(v)) for v in seq) + f" in {n}/{total} runs"
                      for seq, n in counts.most_common())
 
@@ -289,7 +286,7 @@ def _switch_times(row: FusedRow) -> str:
 
 def format_fused(tables: PaperTables) -> str:
     """Fig. 9 statistics: per-segment steady error and RMSE of every strategy, and the fusion's switches."""
-    segments = [(s, e, code) for (s, e), (_, code) in zip(SEGMENTS, paper.FUSED_SCHEDULE)]
+    segments = [(s, e, code) for (s, e), (_, code) in zip(paper.FUSED_SEGMENTS, paper.FUSED_SCHEDULE)]
     header = ["Strategy", *[_segment_label(*seg) for seg in segments], f"RMSE 0-{paper.FUSED_DURATION:g} s"]
     rows = []
     for st in _strategies(tables.fused):
@@ -297,7 +294,7 @@ def format_fused(tables: PaperTables) -> str:
         rows.append([st, *[fmt_spread(s) for s in row.segment_peak[: len(segments)]],
                      fmt_spread(row.rmse)])
     lines = ["## Fig. 9: fused sea state (SS1 0-12 s, SS3 12-24 s, SS4 24-36 s)", "",
-             f"Steady error per segment: peak |e| from {SEGMENT_SETTLE:g} s after the sea state "
+             f"Steady error per segment: peak |e| from {paper.SEGMENT_SETTLE:g} s after the sea state "
              "changes to the end of the segment; RMSE of e over the whole run; deg, mean ± std over "
              f"{_seed_count(r.rmse for r in tables.fused.values())} seeds.", ""]
     lines.append(_table(header, rows) if rows else "(no fused runs)")
@@ -332,19 +329,19 @@ def format_fused_against_fixed(tables: PaperTables) -> str:
     if fusion is None or any(s not in tables.fused for s in paper.STRATEGIES):
         return "### Fig. 9: fusion against the fixed strategies\n\n(no fused runs)"
     best = best_fixed_strategies(tables)
-    to_scheduled = segment_ratios(fusion, tables, SCHEDULED_STRATEGIES)
+    to_scheduled = segment_ratios(fusion, tables, paper.FUSED_SCHEDULED_STRATEGIES)
     to_best = segment_ratios(fusion, tables, best)
     rows = []
-    for i, ((start, end), (_, code)) in enumerate(zip(SEGMENTS, paper.FUSED_SCHEDULE)):
-        scheduled, winner = SCHEDULED_STRATEGIES[i], best[i]
-        rows.append([f"SS{code} ({start + SEGMENT_SETTLE:g}-{end:g} s)",
+    for i, ((start, end), (_, code)) in enumerate(zip(paper.FUSED_SEGMENTS, paper.FUSED_SCHEDULE)):
+        scheduled, winner = paper.FUSED_SCHEDULED_STRATEGIES[i], best[i]
+        rows.append([f"SS{code} ({start + paper.SEGMENT_SETTLE:g}-{end:g} s)",
                      f"{scheduled} {fmt_deg(tables.fused[scheduled].segment_peak[i].mean)}",
                      f"{winner} {fmt_deg(tables.fused[winner].segment_peak[i].mean)}",
                      fmt_deg(fusion.segment_peak[i].mean), fmt_fixed(to_scheduled[i]), fmt_fixed(to_best[i])])
     sse = paper.STEADY_STATE_ERROR
     lines = ["### Fig. 9: fusion against the fixed strategies", "",
              "Seed-mean steady error per segment (deg). The sea-state schedule (paper Section 3.4) runs "
-             f"{' / '.join(SCHEDULED_STRATEGIES)} at SS1 / SS3 / SS4 because each is good enough there and the "
+             f"{' / '.join(paper.FUSED_SCHEDULED_STRATEGIES)} at SS1 / SS3 / SS4 because each is good enough there and the "
              f"simpler ones come first; the best fixed strategy per segment is {' / '.join(best)}. The paper's "
              f"Table 3 has gaps of the same kind (PID / FOADRC = {sse[('PID', 'ss1')] / sse[('FOADRC', 'ss1')]:.2f} at "
              f"SS1, ADRC / FOADRC = {sse[('ADRC', 'ss3')] / sse[('FOADRC', 'ss3')]:.2f} at SS3), so a fusion "
@@ -467,7 +464,7 @@ HOW_TO_READ = f"""## How to read
   over the seeds, then the wave band is removed with a centred moving average over one wave period
   (2 pi / w0); a single run's wave-induced swings are not overshoot.
 - **Ratio** = ours / paper: 1 is a match, a dash means the paper's value is 0 or missing.
-- **Fig. 9**: each segment's steady error is the peak |e| from {SEGMENT_SETTLE:g} s after the sea state changes
+- **Fig. 9**: each segment's steady error is the peak |e| from {paper.SEGMENT_SETTLE:g} s after the sea state changes
   to the end of the segment (the sample at the end belongs to the next segment); the fusion should switch PID -> ADRC at 12 s and ADRC -> FOADRC at 24 s,
   once each (no chattering), and beat PID and ADRC over the run."""
 

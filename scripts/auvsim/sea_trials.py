@@ -52,7 +52,9 @@ import numpy as np
 
 from . import angles, metrics
 from .analysis import Spread
-from .campaign import CALIBRATION, STRATEGY_CODES, run_jobs
+from . import strategies
+from .campaign import CALIBRATION
+from .runners import run_jobs
 from .cosim import CoSimResult, Experiment
 from .report import DASH, fmt_deg, fmt_paper, fmt_spread
 
@@ -84,7 +86,7 @@ EARLIER_WINDOW: tuple[float, float] = (SETTLE_TIME, SWITCH_TIME)
 LATER_WINDOW: tuple[float, float] = (SWITCH_TIME + TRANSFER_TIME, STOP_TIME)
 
 #: Name of each value of the controller's ``active_strategy`` output.
-STRATEGY_NAMES: dict[int, str] = {code: name for name, code in STRATEGY_CODES.items() if code > 0}
+STRATEGY_NAMES: dict[int, str] = {code: name for name, code in strategies.CODES.items() if code > 0}
 
 #: The metric names, in the order of the paper's tables.
 METRICS: tuple[str, ...] = ("Max", "Min", "RMS", "RMSE", "SSE")
@@ -183,7 +185,7 @@ def experiment(scenario: Scenario, seed: int) -> Experiment:
         "seed": seed,
         "wave_gain": CALIBRATION["wave_gain"][0],
     }
-    controller = {"strategy": STRATEGY_CODES["fusion"]}
+    controller = {"strategy": strategies.CODES["fusion"]}
     return Experiment(
         stop_time=STOP_TIME,
         reference=math.radians(REFERENCE_DEG),
@@ -302,7 +304,7 @@ def analyse_run(scenario: Scenario, run: TrialRecord) -> RunAnalysis:
                             f"from {INITIAL_HEADING_DEG:g} deg): the turn to {REFERENCE_DEG:g} deg went the long way")
     for window, law in ((EARLIER_WINDOW, scenario.earlier), (LATER_WINDOW, scenario.later)):
         laws = _law_in(run, window)
-        if laws != {STRATEGY_CODES[law]}:
+        if laws != {strategies.CODES[law]}:
             names = ", ".join(STRATEGY_NAMES.get(s, str(s)) for s in sorted(laws))
             raise SeaTrialError(f"{scenario.key} seed {run.seed}: {names} active in the window {window} s, "
                                 f"not {law} alone")

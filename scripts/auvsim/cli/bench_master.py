@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 
+from auvsim import strategies
 from auvsim.campaign import Case, experiment
 from auvsim.cosim import ClosedLoop
 from auvsim.paths import controller_fmu_path, plant_fmu_path
@@ -183,7 +184,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                      epilog="\n".join(__doc__.splitlines()[2:]))
     parser.add_argument("--runs", type=int, default=20, help="runs per pass (default 20)")
     parser.add_argument("--warmup", type=int, default=2, help="untimed runs first (default 2)")
-    parser.add_argument("--strategy", default="fusion", choices=("fusion", "PID", "ADRC", "FOADRC"),
+    parser.add_argument("--strategy", default="fusion", choices=strategies.ALL,
                         help="controller strategy of the fused scenario (default fusion)")
     parser.add_argument("--plant-fmu", type=Path, default=None, help="default build/fmu/AuvHeadingPlant.fmu")
     parser.add_argument("--controller-fmu", type=Path, default=None,

@@ -24,7 +24,7 @@ from collections.abc import Sequence
 
 
 from auvsim import analysis, paper
-from auvsim.campaign import CALIBRATION, Case, run_campaign
+from auvsim.campaign import CALIBRATION, Case, run_paper_cases
 from auvsim.paths import controller_fmu_path, plant_fmu_path
 
 #: The Table 3 band the cells must fall in (ours / paper).
@@ -37,7 +37,7 @@ KEEP_WITHIN: float = 0.01
 
 def ratios(gain: float, seeds: range, workers: int | None) -> dict[tuple[str, str], float]:
     """Seed-mean steady error / paper of every SS3 and SS4 cell at `gain`."""
-    records = run_campaign(CASES, seeds, plant_fmu_path(), controller_fmu_path(), workers,
+    records = run_paper_cases(CASES, seeds, plant_fmu_path(), controller_fmu_path(), workers,
                            calibration={"wave_gain": gain})
     return {key: cell.peak.mean / cell.paper for key, cell in analysis.analyse(records).table3.items()}
 

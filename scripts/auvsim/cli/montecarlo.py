@@ -1,13 +1,14 @@
-"""Monte Carlo campaigns of the closed loop on Dask.
+"""Monte Carlo campaigns of the closed loop on Dask or a local process pool.
 
 ``python scripts/montecarlo.py [--scenario fused] [--seeds 1000] [--strategies fusion ...]
-[--sea-states 1 3 4] [--grid FILE] [--workers 2 | --scheduler ADDRESS] [--out DIR]``
+[--sea-states 1 3 4] [--grid FILE] [--workers 2 | --scheduler ADDRESS] [--backend dask|pool] [--out DIR]``
 
 Runs seeds x sea states x strategies (x every point of a parameter grid) on a
 Dask cluster: a LocalCluster of worker processes (one thread each) by
 default, or an existing cluster with ``--scheduler ADDRESS`` (its workers get
 the auvsim package and both FMUs sent over; they need Python with the pinned
-requirements). Each worker loads the FMUs once and reuses the instances with
+requirements); ``--backend pool`` runs the same campaign on a process pool
+of this machine instead, without Dask. Each worker loads the FMUs once and reuses the instances with
 fmi2Reset; the metrics are computed on the workers. Shows a progress bar and
 writes into DIR (default results/montecarlo/):
 
@@ -28,14 +29,16 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
-
 from auvsim import montecarlo as mc
+from auvsim import strategies
 from auvsim.paths import controller_fmu_path, plant_fmu_path, results_dir
+from auvsim.runners import Backend, DaskCluster, ProcessPool
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -75,6 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
                          help="worker processes of the LocalCluster (default 2, one thread each)")
     cluster.add_argument("--scheduler", metavar="ADDRESS", default=None,
                          help="use the existing Dask cluster at ADDRESS (e.g. tcp://10.0.0.5:8786)")
+    parser.add_argument("--backend", choices=("dask", "pool"), default="dask",
+                        help="dask: a Dask cluster (default); pool: a process pool on this machine")
     parser.add_argument("--batch", type=int, default=None,
                         help="runs per Dask task (default: about 16 tasks per worker thread, at most 8 runs)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default results/montecarlo)")
@@ -98,8 +103,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.scheduler is None and args.workers < 1:
         print("--workers must be at least 1", file=sys.stderr)
         return 2
+    if args.scheduler is not None and args.backend == "pool":
+        print("--scheduler needs the dask back-end", file=sys.stderr)
+        return 2
     grid = mc.load_grid(args.grid) if args.grid else {}
     try:
+        strategies.check_declared(controller)
         mc.check_grid(grid, plant, controller)
         for code in args.sea_states:
             if not 0 <= code <= 9:
@@ -111,16 +120,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     grid_names = list(grid)
     out = args.out or results_dir() / "montecarlo"
     out.mkdir(parents=True, exist_ok=True)
-    where = f"scheduler {args.scheduler}" if args.scheduler else f"LocalCluster of {args.workers} worker processes"
+    if args.backend == "pool":
+        backend: Backend = ProcessPool(args.workers)
+        where = f"process pool of {args.workers} workers"
+    else:
+        backend = DaskCluster(args.workers, args.scheduler, args.batch)
+        where = f"scheduler {args.scheduler}" if args.scheduler else f"LocalCluster of {args.workers} worker processes"
     print(f"{len(jobs)} runs ({args.scenario}; {len(args.seeds)} seeds x "
           f"{1 if args.scenario == 'fused' else len(args.sea_states)} sea states x {len(args.strategies)} "
           f"strategies x {len(mc.grid_points(grid))} grid points) on a {where}", flush=True)
 
     started = time.perf_counter()
-    result = mc.run_campaign(jobs, plant, controller, workers=args.workers, scheduler=args.scheduler,
-                             batch=args.batch, progress=not args.no_progress)
+    rows, result = mc.run_montecarlo(jobs, plant, controller, backend, progress=not args.no_progress)
     total = time.perf_counter() - started
-    rows = result.rows
+    load_average = os.getloadavg()[0]
 
     csv_path = mc.write_csv(rows, out / "runs.csv")
     if args.parquet:
@@ -134,9 +147,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                   f"({result.wall_s * result.threads / max(1, len(rows)) * 1e3:.1f} ms per run per worker thread; "
                   f"{result.extra['tasks']} tasks of {result.extra['batch']} runs; "
                   f"{result.loads} closed loops loaded; {total:.1f} s with cluster start and stop; "
-                  f"workers on a CPU {result.extra['worker_busy']:.0%} of the time, "
-                  f"load average {result.extra['load_average']:.2f})")
-    failures = result.failures
+                  f"workers on a CPU {result.worker_busy:.0%} of the time, "
+                  f"load average {load_average:.2f})")
+    failures = [r for r in rows if r["error"]]
     md = [
         f"# Monte Carlo: {args.scenario}, {len(rows)} runs", "",
         throughput, "",
@@ -156,8 +169,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "workers": result.workers, "threads": result.threads, "wall_s": result.wall_s,
         "runs_per_s": result.runs_per_s, "total_s": total, "loads": result.loads,
         "batch": result.extra["batch"], "tasks": result.extra["tasks"],
-        "worker_cpu_s": result.extra["worker_cpu_s"], "worker_busy": result.extra["worker_busy"],
-        "load_average": result.extra["load_average"],
+        "worker_cpu_s": result.worker_cpu_s, "worker_busy": result.worker_busy,
+        "load_average": load_average, "backend": args.backend,
         "scheduler": args.scheduler, "strategies": args.strategies,
         "sea_states": args.sea_states if args.scenario != "fused" else [mc.FUSED_SEA_STATE],
         "seeds": [min(args.seeds), max(args.seeds), len(args.seeds)], "grid": grid,

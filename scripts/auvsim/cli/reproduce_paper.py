@@ -21,16 +21,16 @@ from collections.abc import Sequence
 from pathlib import Path
 
 
-from auvsim import analysis, export, figures, manoeuvre_report, manoeuvres, report, sea_trials
+from auvsim import analysis, export, figures, manoeuvre_report, manoeuvres, paper, report, sea_trials, strategies
 from auvsim.campaign import (
     CALIBRATION,
     TUNED_DEFAULTS,
     fused_cases,
-    run_campaign,
-    run_jobs,
+    run_paper_cases,
     step_cases,
     switching_variant_cases,
 )
+from auvsim.runners import run_jobs
 from auvsim.paths import controller_fmu_path, plant_fmu_path, results_dir
 from fmpy import read_model_description
 
@@ -38,23 +38,23 @@ from fmpy import read_model_description
 def format_summary(tables: analysis.PaperTables) -> str:
     """The headline numbers for the terminal (the report has everything)."""
     lines = [f"Steady-state error, peak |e| over 30-60 s, mean of {tables.seeds} seeds (deg; paper in brackets):"]
-    for strategy in ("PID", "ADRC", "FOADRC"):
+    for strategy in paper.STRATEGIES:
         cells = [f"{scenario} {tables.table3[(strategy, scenario)].peak.mean:.3f} ({tables.table3[(strategy, scenario)].paper:g})"
                  for scenario in ("no_disturbance", "ss1", "ss3", "ss4")]
         lines.append(f"  {strategy:7s} " + ", ".join(cells))
     lines.append("Response time to 95 % (s; paper): " + ", ".join(
         f"{s} {tables.table4[s]:.2f} ({paper_value:g})" for s, paper_value in (("PID", 10), ("ADRC", 10), ("FOADRC", 6))))
     lines.append("Overshoot (%): " + ", ".join(
-        f"{s}/{c} {tables.table5[(s, c)]:.2f}" for s in ("PID", "ADRC", "FOADRC") for c in ("no_disturbance", "ss1", "ss3", "ss4")))
+        f"{s}/{c} {tables.table5[(s, c)]:.2f}" for s in paper.STRATEGIES for c in ("no_disturbance", "ss1", "ss3", "ss4")))
     fusion = tables.fused["fusion"]
     lines.append(f"Fusion (36 s, SS1/SS3/SS4): switches per seed {sorted(set(fusion.switch_counts))}, "
                  f"RMSE {fusion.rmse.mean:.3f} deg vs PID {tables.fused['PID'].rmse.mean:.3f}, "
                  f"ADRC {tables.fused['ADRC'].rmse.mean:.3f}, FOADRC {tables.fused['FOADRC'].rmse.mean:.3f}")
     best = analysis.best_fixed_strategies(tables)
-    to_scheduled = analysis.segment_ratios(fusion, tables, analysis.SCHEDULED_STRATEGIES)
+    to_scheduled = analysis.segment_ratios(fusion, tables, paper.FUSED_SCHEDULED_STRATEGIES)
     to_best = analysis.segment_ratios(fusion, tables, best)
     lines.append("Fusion steady error per segment (SS1 / SS3 / SS4) over the scheduled strategy "
-                 f"({' / '.join(analysis.SCHEDULED_STRATEGIES)}): {' / '.join(f'{r:.2f}' for r in to_scheduled)}; "
+                 f"({' / '.join(paper.FUSED_SCHEDULED_STRATEGIES)}): {' / '.join(f'{r:.2f}' for r in to_scheduled)}; "
                  f"over the best fixed one ({' / '.join(best)}): {' / '.join(f'{r:.2f}' for r in to_best)}")
     return "\n".join(lines)
 
@@ -63,7 +63,7 @@ def manoeuvre_section(seeds: int, workers: int | None, plant: Path, controller: 
     """Run the manoeuvre matrix; its report section with links to its figures."""
     runs = run_jobs(manoeuvres.matrix_cases(), range(1, seeds + 1), manoeuvres.experiment, manoeuvres.keep,
                     plant, controller, workers)
-    schedule = manoeuvres.declared_schedule(str(controller))
+    schedule = strategies.declared_schedule(str(controller))
     verdicts = manoeuvres.criteria(manoeuvres.group(runs), schedule)
     print(f"Manoeuvre matrix: {sum(not v.failures for v in verdicts)} of {len(verdicts)} fusion cases meet "
           f"every criterion ({seeds} seeds)")
@@ -94,9 +94,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     (out / "runs").mkdir(parents=True, exist_ok=True)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     plant, controller = plant_fmu_path(), controller_fmu_path()
+    strategies.check_declared(controller)
     start = time.perf_counter()
     cases = step_cases() + fused_cases() + switching_variant_cases()
-    records = run_campaign(cases, range(1, args.seeds + 1), plant, controller, args.workers)
+    records = run_paper_cases(cases, range(1, args.seeds + 1), plant, controller, args.workers)
     tables = analysis.analyse(records)
     for run in records:
         export.write_run(run, out / "runs", args.csv_decimation)

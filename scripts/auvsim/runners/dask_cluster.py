@@ -1,0 +1,112 @@
+"""The Dask back-end: a local cluster of worker processes, or an existing
+cluster given by its scheduler's address."""
+
+from __future__ import annotations
+
+import io
+import tempfile
+import time
+import zipfile
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .worker import CampaignResult, ClosedLoopCache, FmuRef, Job, Outcome, execute, fmu_path
+
+
+def run_batch(jobs: Sequence[Job], plant: str | FmuRef, controller: str | FmuRef, contain_failures: bool,
+              plant_data: bytes | None = None, controller_data: bytes | None = None) -> list[Outcome]:
+    """:func:`~.worker.execute` for each of `jobs` (one Dask task)."""
+    plant_fmu, controller_fmu = fmu_path(plant, plant_data), fmu_path(controller, controller_data)
+    return [execute(job, plant_fmu, controller_fmu, contain_failures) for job in jobs]
+
+
+def package_zip() -> bytes:
+    """The auvsim package as a zip (for workers that do not have this checkout)."""
+    package = Path(__file__).resolve().parents[1]
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for source in sorted(package.rglob("*.py")):
+            archive.write(source, f"auvsim/{source.relative_to(package).as_posix()}")
+    return buffer.getvalue()
+
+
+def default_batch(n_jobs: int, threads: int) -> int:
+    """Jobs per task: enough tasks to balance the load (about 16 per worker
+    thread), few enough that the scheduler's per-task cost stays small."""
+    return max(1, min(8, n_jobs // max(1, 16 * threads)))
+
+
+@dataclass(frozen=True)
+class DaskCluster:
+    """``scheduler`` None: a :class:`distributed.LocalCluster` of `workers`
+    processes with one thread each, started for the campaign and closed after
+    it. Otherwise the address of an existing scheduler: the auvsim package
+    and both FMUs are sent to its workers (they need Python with the pinned
+    requirements, not this checkout). `batch`: jobs per task (default
+    :func:`default_batch`)."""
+
+    workers: int = 2
+    scheduler: str | None = None
+    batch: int | None = None
+
+    def run(self, jobs: Sequence[Job], plant_fmu: str, controller_fmu: str, *, contain_failures: bool,
+            progress: bool, on_outcome: Callable[[int, Outcome], None] | None) -> CampaignResult:
+        from distributed import Client, LocalCluster, as_completed
+
+        cluster = None
+        if self.scheduler is None:
+            cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+        else:
+            client = Client(self.scheduler)
+        try:
+            data: list[Any] = []
+            if self.scheduler is None:
+                plant: FmuRef | str = str(Path(plant_fmu).resolve())
+                controller: FmuRef | str = str(Path(controller_fmu).resolve())
+            else:
+                with tempfile.TemporaryDirectory() as tmp:
+                    archive = Path(tmp) / "auvsim_package.zip"
+                    archive.write_bytes(package_zip())
+                    client.upload_file(str(archive))
+                refs = []
+                for path in (plant_fmu, controller_fmu):
+                    ref, payload = FmuRef.of(path)
+                    refs.append(ref)
+                    data.append(client.scatter(payload, broadcast=True))
+                plant, controller = refs
+            client.register_plugin(ClosedLoopCache(), name=ClosedLoopCache.name)
+            info = client.scheduler_info()
+            n_workers = len(info["workers"])
+            threads = sum(w.get("nthreads", 1) for w in info["workers"].values())
+            size = self.batch or default_batch(len(jobs), threads)
+            starts = range(0, len(jobs), size)
+            bar = None
+            if progress:
+                from tqdm import tqdm
+
+                bar = tqdm(total=len(jobs), desc="co-simulations", unit="run", smoothing=0.05)
+            outcomes: list[Outcome | None] = [None] * len(jobs)
+            start = time.perf_counter()
+            futures = {client.submit(run_batch, jobs[i:i + size], plant, controller, contain_failures, *data,
+                                     pure=False): i for i in starts}
+            for future, batch_outcomes in as_completed(futures, with_results=True):
+                first = futures[future]
+                for offset, outcome in enumerate(batch_outcomes):
+                    outcomes[first + offset] = outcome
+                    if on_outcome is not None:
+                        on_outcome(first + offset, outcome)
+                if bar is not None:
+                    bar.update(len(batch_outcomes))
+            wall = time.perf_counter() - start
+            if bar is not None:
+                bar.close()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        done = [o for o in outcomes if o is not None]
+        return CampaignResult(done, wall, n_workers, threads, {"batch": size, "tasks": len(starts)})
