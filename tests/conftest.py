@@ -82,7 +82,9 @@ def nomoto_fmu() -> Path:
     with tempfile.TemporaryDirectory(dir=out_dir, prefix="build-") as tmp:
         proc = subprocess.run(
             [sys.executable, "-m", "pythonfmu", "build", "-f", str(NOMOTO_SOURCE), "-d", tmp],
-            capture_output=True, text=True, timeout=120,
+            capture_output=True,
+            text=True,
+            timeout=120,
         )
         built = Path(tmp) / "NomotoHeadingPlant.fmu"
         if proc.returncode != 0 or not built.is_file():

@@ -43,13 +43,16 @@ def compiled_library() -> Path:
     path = cosim_loop_library_path()
     library, reason = cosim.compiled_loop_library()
     if library is None:
-        pytest.fail(f"compiled loop unavailable: {reason}\nBuild it from the repository root:\n"
-                    f"    {COSIM_LOOP_BUILD_COMMAND}", pytrace=False)
+        pytest.fail(
+            f"compiled loop unavailable: {reason}\nBuild it from the repository root:\n    {COSIM_LOOP_BUILD_COMMAND}",
+            pytrace=False,
+        )
     return path
 
 
-def run_both(fmu_pair: tuple[Path, Path], *experiments: Experiment) -> tuple[
-        list[CoSimResult], list[CoSimResult], ClosedLoop]:
+def run_both(
+    fmu_pair: tuple[Path, Path], *experiments: Experiment
+) -> tuple[list[CoSimResult], list[CoSimResult], ClosedLoop]:
     """Run ``experiments`` back to back (fmi2Reset between them) with each loop;
     also returns the (closed) compiled ClosedLoop."""
     results = {}
@@ -83,8 +86,7 @@ def test_fused_scenario_is_bit_identical(fmu_pair: tuple[Path, Path]) -> None:
 def test_step_at_sea_state_3_back_to_back_is_bit_identical(fmu_pair: tuple[Path, Path]) -> None:
     """ADRC, 8 deg step from 0 at sea state 3 for 60 s, twice in one pair:
     after fmi2Reset the unchanged sea-state code must be set again."""
-    experiment, _ = step_experiment(step_deg=8.0, duration=60.0, strategy=2, sea_state=3,
-                                    disturbance_free=False)
+    experiment, _ = step_experiment(step_deg=8.0, duration=60.0, strategy=2, sea_state=3, disturbance_free=False)
     python, compiled, _ = run_both(fmu_pair, experiment, experiment)
     for a, b in zip(python, compiled):
         assert_bit_identical(a, b)
@@ -94,8 +96,11 @@ def test_step_at_sea_state_3_back_to_back_is_bit_identical(fmu_pair: tuple[Path,
 
 def test_controller_not_told_the_sea_state_is_bit_identical(fmu_pair: tuple[Path, Path]) -> None:
     experiment = Experiment(
-        stop_time=20.0, reference=STEP, sea_state=((0.0, 2), (10.0, 4)),
-        plant_parameters={"seed": 5}, controller_parameters={"strategy": 0},
+        stop_time=20.0,
+        reference=STEP,
+        sea_state=((0.0, 2), (10.0, 4)),
+        plant_parameters={"seed": 5},
+        controller_parameters={"strategy": 0},
         controller_knows_sea_state=False,
     )
     (python,), (compiled,), _ = run_both(fmu_pair, experiment)
@@ -128,11 +133,10 @@ def test_a_converting_connection_map_falls_back_to_python(nomoto_fmu: Path, cont
 
 
 @pytest.mark.parametrize("loop", ["python", "compiled"])
-def test_a_refused_call_names_the_phase_the_step_and_the_time(
-    fmu_pair: tuple[Path, Path], loop: str
-) -> None:
+def test_a_refused_call_names_the_phase_the_step_and_the_time(fmu_pair: tuple[Path, Path], loop: str) -> None:
     """A NaN reference from t = 1 s on: the controller refuses fmi2SetReal at
     step 100; the message is the same in both loops and the pair stays usable."""
+
     def reference(t: float) -> float:
         return math.nan if t >= 1.0 else 0.1
 
@@ -140,8 +144,9 @@ def test_a_refused_call_names_the_phase_the_step_and_the_time(
         with pytest.raises(CoSimulationError) as info:
             closed_loop.run(Experiment(stop_time=2.0, reference=reference))
         assert closed_loop.last_loop == loop
-        assert str(info.value) == ("setting the controller inputs failed at step 100 (t = 1 s): "
-                                   "fmi2SetReal failed with status 3 (error).")
+        assert str(info.value) == (
+            "setting the controller inputs failed at step 100 (t = 1 s): fmi2SetReal failed with status 3 (error)."
+        )
         assert type(info.value.__cause__).__name__ == "FMICallException"
         after = closed_loop.run(Experiment(stop_time=2.0, reference=0.1))
         assert closed_loop.last_loop == loop

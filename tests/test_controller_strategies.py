@@ -37,10 +37,15 @@ def switches(result: CoSimResult) -> list[tuple[float, int, int]]:
 @pytest.mark.parametrize("code", [1, 3, 4])
 def test_each_strategy_holds_an_8_degree_step(loop: ClosedLoop, strategy: int, code: int) -> None:
     for seed in (1, 2, 3):
-        result = loop.run(Experiment(
-            stop_time=60.0, reference=STEP, sea_state=((0.0, code),),
-            plant_parameters={"seed": seed}, controller_parameters={"strategy": strategy},
-        ))
+        result = loop.run(
+            Experiment(
+                stop_time=60.0,
+                reference=STEP,
+                sea_state=((0.0, code),),
+                plant_parameters={"seed": seed},
+                controller_parameters={"strategy": strategy},
+            )
+        )
         e = heading_error_deg(result)[result.time >= 30.0]
         assert np.all(np.isfinite(e))
         assert np.max(np.abs(e)) < 6.0, f"strategy {strategy}, SS{code}, seed {seed}: peak {np.max(np.abs(e)):.2f} deg"
@@ -49,10 +54,15 @@ def test_each_strategy_holds_an_8_degree_step(loop: ClosedLoop, strategy: int, c
 
 
 def fused(loop: ClosedLoop, seed: int, **controller: float) -> CoSimResult:
-    return loop.run(Experiment(
-        stop_time=36.0, reference=STEP, sea_state=FUSED_SCHEDULE,
-        plant_parameters={"seed": seed}, controller_parameters={"strategy": 0, **controller},
-    ))
+    return loop.run(
+        Experiment(
+            stop_time=36.0,
+            reference=STEP,
+            sea_state=FUSED_SCHEDULE,
+            plant_parameters={"seed": seed},
+            controller_parameters={"strategy": 0, **controller},
+        )
+    )
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
@@ -77,12 +87,17 @@ def test_without_hysteresis_the_costs_alone_make_the_fusion_chatter(loop: Closed
     rho = 0, no dwell time and no wait for the laws' commands to agree, the
     nearly equal J of ADRC and FOADRC swap the strategy again and again; the
     hysteresis and dwell time prevent it."""
+
     def count(**controller: float) -> int:
-        result = loop.run(Experiment(
-            stop_time=300.0, reference=math.radians(8.0), sea_state=((0.0, 3),),
-            plant_parameters={"seed": 1, "initial_heading": math.radians(8.0)},
-            controller_parameters={"strategy": 0, "schedule_bias": 0.0, **controller},
-        ))
+        result = loop.run(
+            Experiment(
+                stop_time=300.0,
+                reference=math.radians(8.0),
+                sea_state=((0.0, 3),),
+                plant_parameters={"seed": 1, "initial_heading": math.radians(8.0)},
+                controller_parameters={"strategy": 0, "schedule_bias": 0.0, **controller},
+            )
+        )
         return int(result["controller.switch_count"][-1])
 
     with_hysteresis = count()
@@ -104,11 +119,16 @@ def test_sea_state_estimate_matches_the_true_code_most_of_the_time(loop: ClosedL
     ends = (200.0, 400.0, 600.0)
     pooled_hits = pooled_total = 0
     for seed in (1, 2, 3, 4, 5):
-        result = loop.run(Experiment(
-            stop_time=600.0, reference=math.radians(8.0), sea_state=schedule,
-            plant_parameters={"seed": seed, "initial_heading": math.radians(8.0)},
-            controller_parameters={"strategy": 0}, controller_knows_sea_state=False,
-        ))
+        result = loop.run(
+            Experiment(
+                stop_time=600.0,
+                reference=math.radians(8.0),
+                sea_state=schedule,
+                plant_parameters={"seed": seed, "initial_heading": math.radians(8.0)},
+                controller_parameters={"strategy": 0},
+                controller_knows_sea_state=False,
+            )
+        )
         assert np.all(result["controller.sea_state"] == -1)
         used, t = result["controller.sea_state_used"], result.time
         hits = total = 0

@@ -26,8 +26,6 @@ CROSS_CHECK = repo_root() / "interop" / "cross_check"
 MODELS = ["AuvHeadingPlant", "AuvHeadingController"]
 
 
-
-
 @pytest.fixture(scope="module")
 def fmus(plant_fmu: Path, controller_fmu: Path) -> dict[str, Path]:
     return {"AuvHeadingPlant": plant_fmu, "AuvHeadingController": controller_fmu}
@@ -91,7 +89,9 @@ def test_the_generator_writes_a_valid_cross_check_tree(fmus: dict[str, Path]) ->
         for name in original.dtype.names:
             np.testing.assert_allclose(regenerated[name], original[name], rtol=1e-12, atol=1e-15, err_msg=name)
         assert (model_dir / f"{model}_ref.opt").read_text() == (committed / f"{model}_ref.opt").read_text()
-        checks = xc.validate_result(xc.read_csv(model_dir / f"{model}_ref.csv"), xc.read_csv(committed / f"{model}_ref.csv"))
+        checks = xc.validate_result(
+            xc.read_csv(model_dir / f"{model}_ref.csv"), xc.read_csv(committed / f"{model}_ref.csv")
+        )
         assert all(c.passed for c in checks), checks
     shutil.rmtree(out, ignore_errors=True)
 

@@ -12,12 +12,21 @@ from pathlib import Path
 import pytest
 
 #: Libraries every Linux process has; anything else would have to ship in the FMU.
-SYSTEM_LIBRARIES = {"linux-vdso.so.1", "libc.so.6", "libm.so.6", "libgcc_s.so.1",
-                    "libpthread.so.0", "libdl.so.2", "ld-linux-x86-64.so.2"}
+SYSTEM_LIBRARIES = {
+    "linux-vdso.so.1",
+    "libc.so.6",
+    "libm.so.6",
+    "libgcc_s.so.1",
+    "libpthread.so.0",
+    "libdl.so.2",
+    "ld-linux-x86-64.so.2",
+}
 
 
 @pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
-def test_archive_layout_and_system_only_dependencies(which: str, request: pytest.FixtureRequest, tmp_path: Path) -> None:
+def test_archive_layout_and_system_only_dependencies(
+    which: str, request: pytest.FixtureRequest, tmp_path: Path
+) -> None:
     fmu: Path = request.getfixturevalue(which)
     identifier = fmu.stem
     with zipfile.ZipFile(fmu) as archive:
@@ -38,8 +47,15 @@ OLDEST_GLIBC = (2, 17)
 
 #: Windows system DLLs (Windows 10 and later; bcryptprimitives.dll is where the
 #: Rust standard library takes its random seed from since Windows 10).
-WINDOWS_SYSTEM_DLLS = {"kernel32.dll", "msvcrt.dll", "ntdll.dll", "userenv.dll", "ws2_32.dll",
-                       "api-ms-win-core-synch-l1-2-0.dll", "bcryptprimitives.dll"}
+WINDOWS_SYSTEM_DLLS = {
+    "kernel32.dll",
+    "msvcrt.dll",
+    "ntdll.dll",
+    "userenv.dll",
+    "ws2_32.dll",
+    "api-ms-win-core-synch-l1-2-0.dll",
+    "bcryptprimitives.dll",
+}
 
 #: The 34 functions of the FMI 2.0 co-simulation API, and nothing else.
 FMI2_FUNCTION_COUNT = 34
@@ -65,8 +81,9 @@ def test_portable_archive_has_both_platforms(which: str, request: pytest.Fixture
     versions = _glibc_versions(tmp_path / linux)
     assert versions and max(versions) <= OLDEST_GLIBC, f"{identifier}: needs GLIBC_{max(versions)}"
 
-    pe = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", str(tmp_path / windows)],
-                        capture_output=True, text=True, check=True).stdout
+    pe = subprocess.run(
+        ["x86_64-w64-mingw32-objdump", "-p", str(tmp_path / windows)], capture_output=True, text=True, check=True
+    ).stdout
     imports = {name.lower() for name in re.findall(r"DLL Name: (\S+)", pe)}
     assert imports <= WINDOWS_SYSTEM_DLLS, f"{identifier}: non-system imports {imports - WINDOWS_SYSTEM_DLLS}"
     export_table = pe.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]

@@ -47,9 +47,7 @@ def test_validate_fmu_reports_no_problems(which: str, request: pytest.FixtureReq
 @pytest.mark.parametrize("rudder_deg", [5.0, -5.0])
 def test_plant_alone_rudder_sign_gives_yaw_rate_sign(plant_fmu: Path, rudder_deg: float) -> None:
     rudder = math.radians(rudder_deg)
-    signals = np.array(
-        [(0.0, rudder), (20.0, rudder)], dtype=[("time", np.float64), ("rudder_command", np.float64)]
-    )
+    signals = np.array([(0.0, rudder), (20.0, rudder)], dtype=[("time", np.float64), ("rudder_command", np.float64)])
     result = simulate_fmu(
         str(plant_fmu),
         stop_time=20.0,
@@ -76,8 +74,10 @@ def test_controller_alone_rudder_sign_matches_error(
     controller_fmu: Path, reference_deg: float, heading_deg: float
 ) -> None:
     signals = np.array(
-        [(0.0, math.radians(reference_deg), math.radians(heading_deg)),
-         (2.0, math.radians(reference_deg), math.radians(heading_deg))],
+        [
+            (0.0, math.radians(reference_deg), math.radians(heading_deg)),
+            (2.0, math.radians(reference_deg), math.radians(heading_deg)),
+        ],
         dtype=[("time", np.float64), ("heading_reference", np.float64), ("heading_measured", np.float64)],
     )
     result = simulate_fmu(
@@ -137,7 +137,9 @@ def pid_step(fmu_pair: tuple[Path, Path]) -> tuple[CoSimResult, StepReference]:
 
 def test_closed_loop_pid_step_metrics(pid_step: tuple[CoSimResult, StepReference]) -> None:
     result, ref = pid_step
-    m = step_response_metrics(result.time, result.heading, result.reference, ref.initial, ref.step, ref.time, (30.0, None))
+    m = step_response_metrics(
+        result.time, result.heading, result.reference, ref.initial, ref.step, ref.time, (30.0, None)
+    )
     assert 8.0 <= m.response_time <= 12.0, f"response time {m.response_time:.3f} s"
     assert m.overshoot_percent < 1.0, f"overshoot {m.overshoot_percent:.3f} %"
     assert m.steady_state.peak_abs < 0.05, f"steady-state peak |e| {m.steady_state.peak_abs:.4f} deg"
@@ -151,8 +153,12 @@ def test_closed_loop_negative_step_mirrors_positive(
     positive, ref_pos = pid_step
     experiment, ref_neg = step_experiment(step_deg=-8.0, duration=60.0, initial_heading_deg=20.0)
     negative = simulate_closed_loop(experiment, *fmu_pair)
-    m_pos = step_response_metrics(positive.time, positive.heading, positive.reference, ref_pos.initial, ref_pos.step, 0.0, (30.0, None))
-    m_neg = step_response_metrics(negative.time, negative.heading, negative.reference, ref_neg.initial, ref_neg.step, 0.0, (30.0, None))
+    m_pos = step_response_metrics(
+        positive.time, positive.heading, positive.reference, ref_pos.initial, ref_pos.step, 0.0, (30.0, None)
+    )
+    m_neg = step_response_metrics(
+        negative.time, negative.heading, negative.reference, ref_neg.initial, ref_neg.step, 0.0, (30.0, None)
+    )
     assert m_neg.response_time == pytest.approx(m_pos.response_time, abs=0.02)
     assert m_neg.overshoot_percent == pytest.approx(m_pos.overshoot_percent, abs=0.05)
     assert m_neg.steady_state.peak_abs < 0.05
@@ -172,7 +178,9 @@ def test_closed_loop_holding_course_away_from_north_is_quiet(fmu_pair: tuple[Pat
 # ------------------------------------------------------- (d) angle wrapping
 
 
-def _run_heading_change(fmu_pair: tuple[Path, Path], initial_deg: float, step_deg: float, duration: float) -> tuple[CoSimResult, StepReference]:
+def _run_heading_change(
+    fmu_pair: tuple[Path, Path], initial_deg: float, step_deg: float, duration: float
+) -> tuple[CoSimResult, StepReference]:
     experiment, reference = step_experiment(
         step_deg=step_deg, duration=duration, initial_heading_deg=initial_deg, strategy=STRATEGY_PID
     )
@@ -191,7 +199,9 @@ def test_300_deg_reference_turns_the_short_way(fmu_pair: tuple[Path, Path]) -> N
         f"heading passed through 180 deg (first at t = {result.time[np.argmax(through_south)]:.2f} s)"
     )
     rel_deg = np.degrees(relative_heading(result.heading, ref.initial))
-    assert rel_deg.min() > -90.0 and rel_deg.max() < 1.0, f"relative heading {rel_deg.min():.2f}..{rel_deg.max():.2f} deg"
+    assert rel_deg.min() > -90.0 and rel_deg.max() < 1.0, (
+        f"relative heading {rel_deg.min():.2f}..{rel_deg.max():.2f} deg"
+    )
     assert_heading_wrapped(result)
 
 
@@ -203,7 +213,9 @@ def test_crossing_north_350_to_10_deg(fmu_pair: tuple[Path, Path]) -> None:
     heading_deg = np.degrees(result.heading)
     assert not np.any((heading_deg > 90.0) & (heading_deg < 270.0)), "heading went the long way round"
     rel_deg = np.degrees(relative_heading(result.heading, ref.initial))
-    assert rel_deg.min() > -1.0 and rel_deg.max() < 21.0, f"relative heading {rel_deg.min():.2f}..{rel_deg.max():.2f} deg"
+    assert rel_deg.min() > -1.0 and rel_deg.max() < 21.0, (
+        f"relative heading {rel_deg.min():.2f}..{rel_deg.max():.2f} deg"
+    )
     # A 20 deg step behaves like a step: it reaches 95 % and settles.
     m = step_response_metrics(result.time, result.heading, result.reference, ref.initial, ref.step, 0.0, (30.0, None))
     assert not math.isnan(m.response_time)
@@ -242,8 +254,8 @@ def test_reset_between_runs_reproduces_results(fmu_pair: tuple[Path, Path]) -> N
     run_b = _reset_experiment(100.0, -30.0, sea_state=4, seed=11)
     with ClosedLoop(*fmu_pair) as loop:
         first = loop.run(run_a)
-        other = loop.run(run_b)   # fmi2Reset before it
-        again = loop.run(run_a)   # and before this one
+        other = loop.run(run_b)  # fmi2Reset before it
+        again = loop.run(run_a)  # and before this one
     _assert_identical(first, again)
     assert not np.array_equal(first.heading, other.heading)
     # A fresh instance gives the same numbers as a reset one.
@@ -263,12 +275,16 @@ def test_back_to_back_runs_at_the_same_sea_state_after_reset(fmu_pair: tuple[Pat
 def test_a_refused_call_in_the_loop_names_the_call_and_the_step(fmu_pair: tuple[Path, Path]) -> None:
     """The loop calls the C functions directly; a refused call still raises,
     naming the phase, the function and the step, and the pair stays usable."""
+
     def reference(t: float) -> float:
         return math.nan if t >= 1.0 else 0.1
 
     with ClosedLoop(*fmu_pair) as loop:
-        with pytest.raises(CoSimulationError, match=r"setting the controller inputs failed at step 100 "
-                                                    r"\(t = 1 s\): fmi2SetReal failed with status 3"):
+        with pytest.raises(
+            CoSimulationError,
+            match=r"setting the controller inputs failed at step 100 "
+            r"\(t = 1 s\): fmi2SetReal failed with status 3",
+        ):
             loop.run(Experiment(stop_time=2.0, reference=reference))
         after = loop.run(Experiment(stop_time=2.0, reference=0.1))
     assert np.all(np.isfinite(after.heading))

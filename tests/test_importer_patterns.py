@@ -51,8 +51,12 @@ class Unpacked:
         self.vars = {v.name: v for v in self.md.modelVariables}
 
     def instance(self, name: str) -> FMU2Slave:
-        slave = FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.dir),
-                          modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        slave = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=str(self.dir),
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
         slave.instantiate()
         return slave
 
@@ -92,8 +96,16 @@ OUTPUTS = {
 }
 
 
-def run(u: Unpacked, slave: FMU2Slave, steps: list[float], *, parameters: Mapping | None = None,
-        inputs_early: bool = False, stop_time: float | None = None, model: str = PLANT) -> np.ndarray:
+def run(
+    u: Unpacked,
+    slave: FMU2Slave,
+    steps: list[float],
+    *,
+    parameters: Mapping | None = None,
+    inputs_early: bool = False,
+    stop_time: float | None = None,
+    model: str = PLANT,
+) -> np.ndarray:
     """Standard sequence; returns the outputs after each step (rows).
 
     Inputs are set in Initialization Mode (where the standard and FMPy's
@@ -163,8 +175,13 @@ def test_no_stop_time_runs_past_the_default_experiment(unpacked: dict[str, Unpac
         slave.terminate()
     finally:
         slave.freeInstance()
-    result = simulate_fmu(str(u.fmu), stop_time=50.0, output_interval=0.1, set_stop_time=False,
-                          start_values=QUIET if model == PLANT else {})
+    result = simulate_fmu(
+        str(u.fmu),
+        stop_time=50.0,
+        output_interval=0.1,
+        set_stop_time=False,
+        start_values=QUIET if model == PLANT else {},
+    )
     assert result["time"][-1] == pytest.approx(50.0)
 
 
@@ -259,10 +276,20 @@ def test_fmpy_simulate_command_line_with_input_csv(unpacked: dict[str, Unpacked]
     reference = xc.read_csv(folder / f"{model}_ref.csv")
     out = tmp_path / f"{model}_out.csv"
     cmd = _fmpy_cli() + [
-        "simulate", str(unpacked[model].fmu), "--input-file", str(folder / f"{model}_in.csv"),
-        "--start-time", repr(opts["StartTime"]), "--stop-time", repr(opts["StopTime"]),
-        "--output-interval", repr(opts["StepSize"]), "--output-file", str(out),
-        "--output-variables", *reference.dtype.names[1:],
+        "simulate",
+        str(unpacked[model].fmu),
+        "--input-file",
+        str(folder / f"{model}_in.csv"),
+        "--start-time",
+        repr(opts["StartTime"]),
+        "--stop-time",
+        repr(opts["StopTime"]),
+        "--output-interval",
+        repr(opts["StepSize"]),
+        "--output-file",
+        str(out),
+        "--output-variables",
+        *reference.dtype.names[1:],
     ]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -325,16 +352,25 @@ def test_reset_between_runs_fmpy_efficient_loop_pattern(unpacked: dict[str, Unpa
     name, values, extra = SWEEPS[model]
     fmu = instantiate_fmu(str(u.dir), u.md, "CoSimulation")
     start = extra if model == CONTROLLER else {}
-    signals = np.array([(0.0, *INPUTS[model].values()), (3.0, *INPUTS[model].values())],
-                       dtype=[("time", np.float64)] + [(n, np.float64 if u.vars[n].type == "Real" else np.int32)
-                                                       for n in INPUTS[model]])
+    signals = np.array(
+        [(0.0, *INPUTS[model].values()), (3.0, *INPUTS[model].values())],
+        dtype=[("time", np.float64)]
+        + [(n, np.float64 if u.vars[n].type == "Real" else np.int32) for n in INPUTS[model]],
+    )
     results = []
     try:
         for value in values:
             fmu.reset()
-            result = simulate_fmu(str(u.dir), stop_time=3.0, output_interval=0.01, input=signals,
-                                  start_values={**start, name: value}, model_description=u.md,
-                                  fmu_instance=fmu, output=OUTPUTS[model])
+            result = simulate_fmu(
+                str(u.dir),
+                stop_time=3.0,
+                output_interval=0.01,
+                input=signals,
+                start_values={**start, name: value},
+                model_description=u.md,
+                fmu_instance=fmu,
+                output=OUTPUTS[model],
+            )
             results.append(np.array([result[n] for n in OUTPUTS[model]], dtype=np.float64))
     finally:
         fmu.freeInstance()

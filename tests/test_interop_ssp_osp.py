@@ -38,8 +38,9 @@ def master(fmu_pair: tuple[Path, Path]) -> importers.Trace:
     return importers.run_master()
 
 
-def assert_fused_switching(trace: importers.Trace, master: importers.Trace,
-                           tolerance: float = importers.SWITCH_TIME_TOLERANCE) -> None:
+def assert_fused_switching(
+    trace: importers.Trace, master: importers.Trace, tolerance: float = importers.SWITCH_TIME_TOLERANCE
+) -> None:
     """Exactly two switches, PID -> ADRC after 12 s and ADRC -> FOADRC after 24 s,
     within `tolerance` of the master's samples."""
     got = importers.switches(trace)
@@ -61,8 +62,11 @@ def test_archives_hold_the_loop_and_validate(archives: system_files.SspArchives,
         with zipfile.ZipFile(path) as zf:
             names = set(zf.namelist())
             assert {
-                "SystemStructure.ssd", "resources/plant_fused.ssv", "resources/controller_fused.ssv",
-                "resources/AuvHeadingPlant.fmu", "resources/AuvHeadingController.fmu",
+                "SystemStructure.ssd",
+                "resources/plant_fused.ssv",
+                "resources/controller_fused.ssv",
+                "resources/AuvHeadingPlant.fmu",
+                "resources/AuvHeadingController.fmu",
             } <= names
             assert zf.read("resources/AuvHeadingPlant.fmu") == plant.read_bytes()
             assert zf.read("resources/AuvHeadingController.fmu") == controller.read_bytes()
@@ -112,8 +116,10 @@ def test_interop_files_match_the_fused_scenario() -> None:
         assert got == want[sim.get("name")], sim.get("name")
 
     scenario = json.loads(system_files.SCENARIO_FILE.read_text())
-    events = sorted((e["time"], e["model"], e.get("variable", scenario["defaults"]["variable"]), e["value"])
-                    for e in scenario["events"])
+    events = sorted(
+        (e["time"], e["model"], e.get("variable", scenario["defaults"]["variable"]), e["value"])
+        for e in scenario["events"]
+    )
     assert events == sorted((t, m, "sea_state", c) for t, c in paper.FUSED_SCHEDULE[1:] for m in want)
     assert scenario["end"] >= paper.FUSED_DURATION
 

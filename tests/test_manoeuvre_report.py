@@ -40,17 +40,25 @@ def _trace(manoeuvre: mv.Manoeuvre, strategy: str, told: bool, seed: int) -> dic
     active = np.full(len(time), STRATEGY_CODES["ADRC" if strategy == "fusion" else strategy], dtype=np.int32)
     if strategy == "fusion" and not told:
         active[time < 62.0] = STRATEGY_CODES["PID"]
-    return {"trace_time": time, "trace_heading_deg": manoeuvre.initial_heading_deg + heading,
-            "trace_reference_deg": np.full(len(time), target), "trace_active": active}
+    return {
+        "trace_time": time,
+        "trace_heading_deg": manoeuvre.initial_heading_deg + heading,
+        "trace_reference_deg": np.full(len(time), target),
+        "trace_active": active,
+    }
 
 
 def _run(strategy: str, told: bool, seed: int, manoeuvre: mv.Manoeuvre = STEP, code: int = CODE) -> mv.ManoeuvreRun:
     told_fig, unknown_fig = FIGURES[(strategy, told)]
     switches = (mv.Switch(62.0, 2, 0.1, 0.2),) if strategy == "fusion" and not told else ()
     return mv.ManoeuvreRun(
-        case=mv.MatrixCase(manoeuvre, code, strategy, told), seed=seed,
-        told_window=mv.WindowFigures(*told_fig), unknown_window=mv.WindowFigures(*unknown_fig),
-        switches=switches, final_strategy=2, **_trace(manoeuvre, strategy, told, seed),
+        case=mv.MatrixCase(manoeuvre, code, strategy, told),
+        seed=seed,
+        told_window=mv.WindowFigures(*told_fig),
+        unknown_window=mv.WindowFigures(*unknown_fig),
+        switches=switches,
+        final_strategy=2,
+        **_trace(manoeuvre, strategy, told, seed),
     )
 
 
@@ -68,10 +76,18 @@ def _table_rows(section: str, title: str) -> list[list[str]]:
 # ------------------------------------------------------------------ numbers
 
 
-@pytest.mark.parametrize(("value", "text"), [
-    (0.58, "0.58"), (0.013, "0.013"), (0.00997, "0.010"), (1.54, "1.5"), (12.3, "12"), (0.0, "0"),
-    (float("nan"), "-"),
-])
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [
+        (0.58, "0.58"),
+        (0.013, "0.013"),
+        (0.00997, "0.010"),
+        (1.54, "1.5"),
+        (12.3, "12"),
+        (0.0, "0"),
+        (float("nan"), "-"),
+    ],
+)
 def test_fmt_deg(value: float, text: str) -> None:
     assert fmt_deg(value) == text
 
@@ -86,12 +102,26 @@ def test_section_has_the_manoeuvre_table_with_the_numbers() -> None:
     assert f"{mv.PEAK_RATIO:g} x" in section and f"{mv.MIN_DWELL:g} s" in section
     assert f"{mv.SWITCH_GRACE:g} s after the last reference change" in section
     told, unknown = STEP.steady_start, STEP.steady_start_unknown
-    assert f"{told:g}-{told + mv.STEADY_LENGTH:g} s told, {unknown:g}-{unknown + mv.STEADY_LENGTH:g} s unknown" in section
+    assert (
+        f"{told:g}-{told + mv.STEADY_LENGTH:g} s told, {unknown:g}-{unknown + mv.STEADY_LENGTH:g} s unknown" in section
+    )
     rows = _table_rows(section, STEP.title)
     assert len(rows) == 2
     told, unknown = rows
-    assert told == ["3", "told", "ADRC", "0.58", "0.013", "0.26", "0", "1.5 / 0.67", "0.58 / 0.26",
-                    "0.37 / 0.15", "1.00", "ok"]
+    assert told == [
+        "3",
+        "told",
+        "ADRC",
+        "0.58",
+        "0.013",
+        "0.26",
+        "0",
+        "1.5 / 0.67",
+        "0.58 / 0.26",
+        "0.37 / 0.15",
+        "1.00",
+        "ok",
+    ]
     # The unknown row: the fusion's unknown window, the fixed laws over the same window.
     assert unknown[:7] == ["3", "unknown", "ADRC", "1.2", "0.011", "0.55", "1"]
     assert unknown[7:10] == ["1.6 / 0.80", "0.60 / 0.30", "0.36 / 0.17"]
@@ -107,8 +137,12 @@ def test_section_lists_the_failing_case() -> None:
 
 def test_switch_counts_are_a_range_over_the_seeds() -> None:
     runs = _runs()
-    runs = [r if not (r.case.strategy == "fusion" and not r.case.told and r.seed == 2) else
-            dataclasses.replace(r, switches=()) for r in runs]
+    runs = [
+        r
+        if not (r.case.strategy == "fusion" and not r.case.told and r.seed == 2)
+        else dataclasses.replace(r, switches=())
+        for r in runs
+    ]
     assert _table_rows(format_manoeuvre_section(runs, SCHEDULE), STEP.title)[1][6] == "0-1"
 
 
@@ -135,8 +169,11 @@ def test_plot_manoeuvres_writes_one_png_per_family(tmp_path: Path) -> None:
     change = mv.sea_change_manoeuvre(4)
     runs = _runs() + _runs(north, 3) + _runs(change, 1)
     paths = plot_manoeuvres(runs, tmp_path)
-    assert [p.name for p in paths] == ["manoeuvres_steps.png", "manoeuvres_turn_through_north.png",
-                                       "manoeuvres_sea_state_change_in_a_turn.png"]
+    assert [p.name for p in paths] == [
+        "manoeuvres_steps.png",
+        "manoeuvres_turn_through_north.png",
+        "manoeuvres_sea_state_change_in_a_turn.png",
+    ]
     for p in paths:
         assert p.parent == tmp_path
         assert p.read_bytes()[:8] == PNG_SIGNATURE

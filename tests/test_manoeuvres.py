@@ -73,7 +73,7 @@ def test_a_sea_change_in_a_turn_switches_once_after_the_turn(matrix: tuple[dict,
 def test_every_fixed_law_holds_every_manoeuvre_up_to_sea_state_4(matrix: tuple[dict, list[mv.Verdict]]) -> None:
     groups, _ = matrix
     for (name, code, strategy, told), runs in groups.items():
-        if strategy in mv.FIXED and code <= 4 and not name.startswith("sea_change"):
+        if strategy in strategies.FIXED and code <= 4 and not name.startswith("sea_change"):
             for r in runs:
                 assert r.told_window.peak < 6.0 and abs(r.told_window.mean) < 1.0, (r.case.label, r.seed, r.told_window)
 
@@ -84,9 +84,15 @@ def test_foadrc_holds_sea_state_5_after_turns_better_than_adrc(matrix: tuple[dic
     into a relay oscillation at sea state 5 (its linear law did, with peaks
     of 10-24 deg), and holds the heading better than ADRC there."""
     groups, _ = matrix
+
     def peaks(strategy: str) -> list[float]:
-        return [r.told_window.peak for (n, c, s, _), runs in groups.items() for r in runs
-                if c == 5 and s == strategy and n in ("step30", "step90", "step170")]
+        return [
+            r.told_window.peak
+            for (n, c, s, _), runs in groups.items()
+            for r in runs
+            if c == 5 and s == strategy and n in ("step30", "step90", "step170")
+        ]
+
     foadrc, adrc = peaks("FOADRC"), peaks("ADRC")
     assert max(foadrc) < 5.0 and np.mean(foadrc) < np.mean(adrc), (max(foadrc), np.mean(foadrc), np.mean(adrc))
 

@@ -29,10 +29,21 @@ def read_rows(path: Path) -> list[dict[str, str]]:
 def test_fused_campaign_on_a_two_worker_local_cluster(tmp_path: Path, fmu_pair: tuple[Path, Path]) -> None:
     plant, controller = fmu_pair
     out = tmp_path / "mc"
-    code = cli.main([
-        "--seeds", "5", "--workers", "2", "--out", str(out), "--no-progress",
-        "--plant-fmu", str(plant), "--controller-fmu", str(controller),
-    ])
+    code = cli.main(
+        [
+            "--seeds",
+            "5",
+            "--workers",
+            "2",
+            "--out",
+            str(out),
+            "--no-progress",
+            "--plant-fmu",
+            str(plant),
+            "--controller-fmu",
+            str(controller),
+        ]
+    )
     assert code == 0
     for name in ("runs.csv", "summary.md", "summary.json", "boxplots.png"):
         assert (out / name).is_file(), name
@@ -74,14 +85,34 @@ def test_existing_cluster_with_a_grid_and_the_step_scenario(tmp_path: Path, fmu_
 
     plant, controller = fmu_pair
     grid = tmp_path / "grid.toml"
-    grid.write_text('[controller]\nfoadrc_memory = [100, 1000]\n')
+    grid.write_text("[controller]\nfoadrc_memory = [100, 1000]\n")
     out = tmp_path / "mc"
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        code = cli.main([
-            "--scheduler", cluster.scheduler_address, "--scenario", "step", "--sea-states", "0", "4",
-            "--strategies", "FOADRC", "--seeds", "2", "--grid", str(grid), "--out", str(out),
-            "--no-progress", "--no-plots", "--plant-fmu", str(plant), "--controller-fmu", str(controller),
-        ])
+        code = cli.main(
+            [
+                "--scheduler",
+                cluster.scheduler_address,
+                "--scenario",
+                "step",
+                "--sea-states",
+                "0",
+                "4",
+                "--strategies",
+                "FOADRC",
+                "--seeds",
+                "2",
+                "--grid",
+                str(grid),
+                "--out",
+                str(out),
+                "--no-progress",
+                "--no-plots",
+                "--plant-fmu",
+                str(plant),
+                "--controller-fmu",
+                str(controller),
+            ]
+        )
     assert code == 0
     rows = read_rows(out / "runs.csv")
     assert len(rows) == 8
@@ -152,11 +183,32 @@ def test_process_pool_back_end_and_contained_failures(tmp_path: Path, fmu_pair: 
     grid = tmp_path / "grid.json"
     grid.write_text(json.dumps({"controller.foadrc_memory": [1000, -3]}))
     out = tmp_path / "mc"
-    code = cli.main([
-        "--backend", "pool", "--workers", "2", "--scenario", "hold", "--sea-states", "2", "--strategies", "FOADRC",
-        "--seeds", "2", "--grid", str(grid), "--out", str(out), "--no-progress", "--no-plots",
-        "--plant-fmu", str(plant), "--controller-fmu", str(controller),
-    ])
+    code = cli.main(
+        [
+            "--backend",
+            "pool",
+            "--workers",
+            "2",
+            "--scenario",
+            "hold",
+            "--sea-states",
+            "2",
+            "--strategies",
+            "FOADRC",
+            "--seeds",
+            "2",
+            "--grid",
+            str(grid),
+            "--out",
+            str(out),
+            "--no-progress",
+            "--no-plots",
+            "--plant-fmu",
+            str(plant),
+            "--controller-fmu",
+            str(controller),
+        ]
+    )
     assert code == 1, "failed runs make the command fail"
     rows = read_rows(out / "runs.csv")
     assert [int(r["index"]) for r in rows] == [0, 1, 2, 3]

@@ -13,10 +13,28 @@ from auvsim.paths import repo_root
 PACKAGE = repo_root() / "scripts" / "auvsim"
 
 #: Modules that must not import the higher layers (runners, analysis, outputs, command lines).
-LOWER_LAYERS: tuple[str, ...] = ("angles", "paths", "profiles", "slave", "connection_map", "cosim", "paper",
-                                 "strategies", "scenarios", "metrics")
-HIGHER_LAYERS: tuple[str, ...] = ("runners", "analysis", "report", "figures", "export", "manoeuvre_report",
-                                  "montecarlo", "cli")
+LOWER_LAYERS: tuple[str, ...] = (
+    "angles",
+    "paths",
+    "profiles",
+    "slave",
+    "connection_map",
+    "cosim",
+    "paper",
+    "strategies",
+    "scenarios",
+    "metrics",
+)
+HIGHER_LAYERS: tuple[str, ...] = (
+    "runners",
+    "analysis",
+    "report",
+    "figures",
+    "export",
+    "manoeuvre_report",
+    "montecarlo",
+    "cli",
+)
 
 
 def module_name(path: Path) -> str:
@@ -63,7 +81,7 @@ def test_no_import_cycle() -> None:
             if node.startswith(target + "."):
                 continue
             if state.get(target) == 1:
-                cycle = stack[stack.index(target):] + [target]
+                cycle = stack[stack.index(target) :] + [target]
                 raise AssertionError("import cycle: " + " -> ".join(cycle))
             if target not in state:
                 visit(target)

@@ -38,7 +38,9 @@ def test_table3_steady_error_is_ordered_foadrc_adrc_pid(tables: PaperTables, sce
 
 @pytest.mark.parametrize("strategy", STRATEGIES)
 @pytest.mark.parametrize("scenario", ["ss3", "ss4"])
-def test_table3_rough_sea_cells_are_within_40_percent_of_the_paper(tables: PaperTables, strategy: str, scenario: str) -> None:
+def test_table3_rough_sea_cells_are_within_40_percent_of_the_paper(
+    tables: PaperTables, strategy: str, scenario: str
+) -> None:
     ours, theirs = sse(tables, strategy, scenario), paper.STEADY_STATE_ERROR[(strategy, scenario)]
     assert 0.6 <= ours / theirs <= 1.4, f"{strategy} {scenario}: {ours:.3f} vs paper {theirs}"
 
@@ -85,10 +87,14 @@ def test_fig9_each_segment_is_within_25_percent_of_the_scheduled_strategy(tables
     assert max(ratios) <= 1.25, ratios
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "Each segment within 1.25x of the BEST fixed strategy cannot hold: FOADRC is the best fixed strategy "
-    "in every segment (as in the paper's Table 3), and the paper's schedule puts PID at "
-    "SS1 and ADRC at SS3: the two demands contradict each other (results/report.md, Fig. 9 against "
-    "the fixed strategies)."))
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "Each segment within 1.25x of the BEST fixed strategy cannot hold: FOADRC is the best fixed strategy "
+        "in every segment (as in the paper's Table 3), and the paper's schedule puts PID at "
+        "SS1 and ADRC at SS3: the two demands contradict each other (results/report.md, Fig. 9 against "
+        "the fixed strategies)."
+    ),
+)
 def test_fig9_each_segment_is_within_25_percent_of_the_best_fixed_strategy(tables: PaperTables) -> None:
     assert max(segment_ratios(tables.fused["fusion"], tables, best_fixed_strategies(tables))) <= 1.25

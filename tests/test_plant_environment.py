@@ -31,8 +31,11 @@ def test_rms_wave_moment_is_gain_times_hs(plant_fmu: Path, code: int) -> None:
     values = []
     for seed in SEEDS:
         run = run_plant(
-            plant_fmu, ["wave_yaw_moment", "significant_wave_height"], 600.0,
-            parameters={"seed": seed}, sea_state=((0.0, code),),
+            plant_fmu,
+            ["wave_yaw_moment", "significant_wave_height"],
+            600.0,
+            parameters={"seed": seed},
+            sea_state=((0.0, code),),
         )
         assert run["significant_wave_height"][-1] == CODE_HS[code]
         values.append(rms(run["wave_yaw_moment"]))
@@ -43,8 +46,11 @@ def test_rms_wave_moment_is_gain_times_hs(plant_fmu: Path, code: int) -> None:
 
 def test_rms_wave_moment_does_not_depend_on_the_communication_step(plant_fmu: Path) -> None:
     values = {
-        h: rms(run_plant(plant_fmu, ["wave_yaw_moment"], 600.0, step_size=h,
-                         parameters={"seed": 3}, sea_state=((0.0, 3),))["wave_yaw_moment"])
+        h: rms(
+            run_plant(
+                plant_fmu, ["wave_yaw_moment"], 600.0, step_size=h, parameters={"seed": 3}, sea_state=((0.0, 3),)
+            )["wave_yaw_moment"]
+        )
         for h in (0.005, 0.01, 0.05)
     }
     for h, value in values.items():
@@ -53,8 +59,14 @@ def test_rms_wave_moment_does_not_depend_on_the_communication_step(plant_fmu: Pa
 
 def test_sea_state_changes_do_not_step_the_moment(plant_fmu: Path) -> None:
     h = 0.01
-    run = run_plant(plant_fmu, ["wave_yaw_moment"], 36.0, step_size=h,
-                    parameters={"seed": 5}, sea_state=((0.0, 1), (12.0, 3), (24.0, 4)))
+    run = run_plant(
+        plant_fmu,
+        ["wave_yaw_moment"],
+        36.0,
+        step_size=h,
+        parameters={"seed": 5},
+        sea_state=((0.0, 1), (12.0, 3), (24.0, 4)),
+    )
     jumps = np.abs(np.diff(run["wave_yaw_moment"]))  # jumps[k]: from t_k to t_k+1
     for switch in (12.0, 24.0):
         k = int(round(switch / h))
@@ -64,8 +76,15 @@ def test_sea_state_changes_do_not_step_the_moment(plant_fmu: Path) -> None:
 
 
 def test_calculated_parameters_match_the_design_check_values(plant_fmu: Path) -> None:
-    expected = {"tf_A1": 4.176e4, "tf_A0": 2.694e4, "tf_B2": 1.511e5, "tf_B1": 1.606e5,
-                "tf_B0": 2.940e4, "nomoto_K": 0.916, "nomoto_T": 3.91}
+    expected = {
+        "tf_A1": 4.176e4,
+        "tf_A0": 2.694e4,
+        "tf_B2": 1.511e5,
+        "tf_B1": 1.606e5,
+        "tf_B0": 2.940e4,
+        "nomoto_K": 0.916,
+        "nomoto_T": 3.91,
+    }
     with FmuSlave(plant_fmu) as plant:
         plant.setup_experiment(0.0, None)
         plant.enter_initialization_mode()
@@ -78,8 +97,9 @@ OUTPUTS = ["heading", "heading_measured", "yaw_rate", "wave_yaw_moment", "curren
 
 
 def _record(plant_fmu: Path, seed: int) -> np.ndarray:
-    run = run_plant(plant_fmu, OUTPUTS, 30.0, parameters={"seed": seed},
-                    rudder_command=math.radians(3.0), sea_state=((0.0, 4),))
+    run = run_plant(
+        plant_fmu, OUTPUTS, 30.0, parameters={"seed": seed}, rudder_command=math.radians(3.0), sea_state=((0.0, 4),)
+    )
     return np.column_stack([run[n] for n in OUTPUTS])
 
 

@@ -19,10 +19,15 @@ def norsok_peak_period(hs: float) -> float:
 
 
 @pytest.mark.parametrize("code,hs", [(3, 1.0), (4, 2.0)])
-def test_spectral_record_has_the_requested_hs_and_peak_and_does_not_repeat(plant_fmu: Path, code: int, hs: float) -> None:
+def test_spectral_record_has_the_requested_hs_and_peak_and_does_not_repeat(
+    plant_fmu: Path, code: int, hs: float
+) -> None:
     h = 0.1
     run = run_plant(
-        plant_fmu, ["wave_elevation", "significant_wave_height"], 3600.0, step_size=h,
+        plant_fmu,
+        ["wave_elevation", "significant_wave_height"],
+        3600.0,
+        step_size=h,
         # Beam seas: the encounter frequency equals the wave frequency.
         parameters={"wave_model": 2, "wave_direction": math.pi / 2, "current_model": 0, "seed": 4},
         sea_state=((0.0, code),),
@@ -35,8 +40,9 @@ def test_spectral_record_has_the_requested_hs_and_peak_and_does_not_repeat(plant
     # Welch periodogram, 600 s Hann segments with 50 % overlap.
     segment = int(600.0 / h)
     window = np.hanning(segment)
-    spectra = [np.abs(np.fft.rfft(window * eta[i : i + segment])) ** 2
-               for i in range(0, len(eta) - segment + 1, segment // 2)]
+    spectra = [
+        np.abs(np.fft.rfft(window * eta[i : i + segment])) ** 2 for i in range(0, len(eta) - segment + 1, segment // 2)
+    ]
     omega = 2 * math.pi * np.fft.rfftfreq(segment, h)
     peak = omega[int(np.argmax(np.mean(spectra, axis=0)))]
     expected = 2 * math.pi / norsok_peak_period(hs)
@@ -54,10 +60,16 @@ def test_spectral_record_has_the_requested_hs_and_peak_and_does_not_repeat(plant
     assert np.max(np.abs(acf[lags])) < 0.7
 
 
-def _yaw_rate(plant_fmu: Path, hull_model: int, rudder_deg: float, duration: float, **extra: float) -> dict[str, np.ndarray]:
-    return run_plant(plant_fmu, ["yaw_rate", "surge_velocity", "sway_velocity", "heading", "north", "east"],
-                     duration, parameters={**CALM, "hull_model": hull_model, **extra},
-                     rudder_command=math.radians(rudder_deg))
+def _yaw_rate(
+    plant_fmu: Path, hull_model: int, rudder_deg: float, duration: float, **extra: float
+) -> dict[str, np.ndarray]:
+    return run_plant(
+        plant_fmu,
+        ["yaw_rate", "surge_velocity", "sway_velocity", "heading", "north", "east"],
+        duration,
+        parameters={**CALM, "hull_model": hull_model, **extra},
+        rudder_command=math.radians(rudder_deg),
+    )
 
 
 @pytest.mark.parametrize("surge_mode", [0, 1])

@@ -57,8 +57,9 @@ def test_pythonfmu_plant_runs_in_fmpy_and_integrates_nomoto_exactly(nomoto_fmu: 
     assert md.coSimulation.modelIdentifier == "NomotoHeadingPlant"
     rudder = 5.0
     signals = np.array([(0.0, rudder), (20.0, rudder)], dtype=[("time", np.float64), ("RudderAngleDeg", np.float64)])
-    result = simulate_fmu(str(nomoto_fmu), stop_time=20.0, output_interval=0.01, input=signals,
-                          start_values={"InitialHeadingDeg": 350.0})
+    result = simulate_fmu(
+        str(nomoto_fmu), stop_time=20.0, output_interval=0.01, input=signals, start_values={"InitialHeadingDeg": 350.0}
+    )
     t = result["time"]
     # psi = psi0 + K delta (t - T (1 - e^{-t/T})), r = K delta (1 - e^{-t/T}) (zero-order hold: exact).
     r = K * rudder * (1.0 - np.exp(-t / T))
@@ -86,7 +87,8 @@ def test_nomoto_map_fits_the_nomoto_plant_and_not_ours(nomoto_fmu: Path, plant_f
     assert cmap.sea_state is None
     assert cmap.heading_measured.variable == "HeadingDeg"
     assert cmap.translate_parameters({"initial_heading": math.pi, "seed": 3, "NomotoGain": 1.0}) == {
-        "InitialHeadingDeg": pytest.approx(180.0), "NomotoGain": 1.0,
+        "InitialHeadingDeg": pytest.approx(180.0),
+        "NomotoGain": 1.0,
     }
     variables = {v.name: v for v in read_model_description(str(nomoto_fmu)).modelVariables}
     cmap.check(variables, "NomotoHeadingPlant")
@@ -105,7 +107,7 @@ def test_toml_map_reads_like_json(tmp_path: Path) -> None:
         'yaw_rate = { variable = "HeadingRateDegS", unit = "deg/s" }\n'
         '[parameters]\ninitial_heading = { variable = "InitialHeadingDeg", unit = "deg" }\n'
         'rudder_limit = { variable = "RudderLimitDeg", unit = "deg" }\nseed = false\n'
-        '[fixed_parameters]\nNomotoGain = 0.916\nNomotoTimeConstant = 3.91\n'
+        "[fixed_parameters]\nNomotoGain = 0.916\nNomotoTimeConstant = 3.91\n"
     )
     from_toml, from_json = load_connection_map(toml).to_dict(), load_connection_map(NOMOTO_MAP).to_dict()
     from_json.pop("description")
@@ -152,9 +154,13 @@ def test_controller_holds_the_8_degree_step_on_the_swapped_plant(swapped: Closed
 def test_controller_holds_300_degrees_on_the_swapped_plant(swapped: ClosedLoop, strategy: int) -> None:
     """From 0 deg to the paper's sea-trial heading of 300 deg: the short way round
     (-60 deg, through the vendor's 0/360 wrap), then held."""
-    result = swapped.run(Experiment(
-        stop_time=60.0, reference=math.radians(300.0), controller_parameters={"strategy": strategy},
-    ))
+    result = swapped.run(
+        Experiment(
+            stop_time=60.0,
+            reference=math.radians(300.0),
+            controller_parameters={"strategy": strategy},
+        )
+    )
     e = error_deg(result)
     assert np.abs(e[result.time >= 40.0]).max() < 1.0
     travelled = np.degrees(np.unwrap(result.heading))
@@ -189,8 +195,11 @@ def test_a_wrong_heading_convention_in_the_map_is_caught(nomoto_fmu: Path, contr
 
 def test_the_identity_map_file_changes_nothing_on_our_plant(fmu_pair: tuple[Path, Path]) -> None:
     experiment = Experiment(
-        stop_time=5.0, reference=StepReference(0.0, math.radians(8.0)), sea_state=((0.0, 3),),
-        plant_parameters={"seed": 7}, controller_parameters={"strategy": 0},
+        stop_time=5.0,
+        reference=StepReference(0.0, math.radians(8.0)),
+        sea_state=((0.0, 3),),
+        plant_parameters={"seed": 7},
+        controller_parameters={"strategy": 0},
     )
     default = simulate_closed_loop(experiment, *fmu_pair)
     mapped = simulate_closed_loop(experiment, *fmu_pair, connection_map=IDENTITY_MAP)
@@ -225,7 +234,15 @@ def test_heading_conventions_and_wrap() -> None:
     assert HeadingConvention.parse("(-180, 180]") is HeadingConvention.SIGNED
     assert HeadingConvention.parse("[0,2pi)") is HeadingConvention.POSITIVE
     assert HeadingConvention.SIGNED.violations(values, 360.0).tolist() == [False, False, True, True, True, True, False]
-    assert HeadingConvention.POSITIVE.violations(values, 360.0).tolist() == [True, False, False, True, False, True, False]
+    assert HeadingConvention.POSITIVE.violations(values, 360.0).tolist() == [
+        True,
+        False,
+        False,
+        True,
+        False,
+        True,
+        False,
+    ]
     assert not HeadingConvention.UNWRAPPED.violations(values, 360.0).any()
     wrapped = wrap_to_2pi(np.array([-1e-18, -0.1, 2.0 * math.pi, 7.0, 3.0]))
     assert np.all((wrapped >= 0.0) & (wrapped < 2.0 * math.pi))

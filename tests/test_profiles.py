@@ -12,14 +12,18 @@ from auvsim.profiles import PiecewiseReference, StepReference, constant_referenc
 TIMES = np.arange(0, 6001, dtype=np.float64) * 0.01  # t_k = k h, as the master makes them
 
 
-@pytest.mark.parametrize("profile", [
-    StepReference(0.0, math.radians(8.0)),
-    StepReference(math.radians(350.0), math.radians(20.0), time=1.0),
-    StepReference(0.1, -0.3, time=0.07, wrap=False),
-    PiecewiseReference((0.0,), (math.radians(170.0),)),
-    PiecewiseReference((0.0, 25.0), (math.radians(20.0), math.radians(-20.0))),
-    PiecewiseReference((0.3, 0.31, 40.0), (-1e-17, 2.0 * math.pi, 7.0)),
-], ids=["step", "step-through-north", "step-unwrapped", "piecewise-one", "zigzag", "edges"])
+@pytest.mark.parametrize(
+    "profile",
+    [
+        StepReference(0.0, math.radians(8.0)),
+        StepReference(math.radians(350.0), math.radians(20.0), time=1.0),
+        StepReference(0.1, -0.3, time=0.07, wrap=False),
+        PiecewiseReference((0.0,), (math.radians(170.0),)),
+        PiecewiseReference((0.0, 25.0), (math.radians(20.0), math.radians(-20.0))),
+        PiecewiseReference((0.3, 0.31, 40.0), (-1e-17, 2.0 * math.pi, 7.0)),
+    ],
+    ids=["step", "step-through-north", "step-unwrapped", "piecewise-one", "zigzag", "edges"],
+)
 def test_series_equals_the_call(profile: StepReference | PiecewiseReference) -> None:
     expected = np.array([profile(float(t)) for t in TIMES])
     series = reference_series(profile, TIMES)

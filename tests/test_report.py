@@ -48,17 +48,24 @@ def _tables() -> PaperTables:
             published = paper.STEADY_STATE_ERROR[(st, sc)]
             ours = factor[st] * published if published > 0 else 0.001
             t.table3[(st, sc)] = SteadyCell(
-                peak=_spread(ours, 0.1 * ours), mean_abs=_spread(0.4 * ours), abs_mean=_spread(0.05 * ours),
-                rms=_spread(0.5 * ours), paper=published,
+                peak=_spread(ours, 0.1 * ours),
+                mean_abs=_spread(0.4 * ours),
+                abs_mean=_spread(0.05 * ours),
+                rms=_spread(0.5 * ours),
+                paper=published,
             )
             t.table5[(st, sc)] = 1.5 if sc != "no_disturbance" else 0.25
         t.table4[st] = 12.0 if st == "PID" else 9.0
     for st, e in (("PID", 1.0), ("ADRC", 0.5), ("FOADRC", 0.3)):
         t.fused[st] = FusedRow(segment_peak=(_spread(0.1 * e), _spread(e), _spread(2 * e)), rmse=_spread(e / 3))
     t.fused["fusion"] = FusedRow(
-        segment_peak=(_spread(0.1), _spread(0.5), _spread(0.6)), rmse=_spread(0.2),
-        switch_counts=(2, 2, 2), switch_times=((12.01, 24.01),) * 3, strategy_sequences=((1, 2, 3),) * 3,
-        min_dwell=12.0, largest_jump_ratio=0.42,
+        segment_peak=(_spread(0.1), _spread(0.5), _spread(0.6)),
+        rmse=_spread(0.2),
+        switch_counts=(2, 2, 2),
+        switch_times=((12.01, 24.01),) * 3,
+        strategy_sequences=((1, 2, 3),) * 3,
+        min_dwell=12.0,
+        largest_jump_ratio=0.42,
     )
     return t
 
@@ -77,12 +84,22 @@ def _record(scenario: str, strategy: str, seed: int) -> RunRecord:
         heading = 8.0 * (1 - np.exp(-t / tau)) + 0.1 * code * np.sin(0.8 * t + seed)
         reference = np.where(t > 0, 8.0, 0.0)
     hs = np.choose(code, [0.0, 0.1, 0.5, 1.0, 2.0])
-    active = (np.where(t < 12, 1, np.where(t < 24, 2, 3)) if strategy == "fusion"
-              else np.full(t.shape, {"PID": 1, "ADRC": 2, "FOADRC": 3}[strategy]))
+    active = (
+        np.where(t < 12, 1, np.where(t < 24, 2, 3))
+        if strategy == "fusion"
+        else np.full(t.shape, {"PID": 1, "ADRC": 2, "FOADRC": 3}[strategy])
+    )
     return RunRecord(
-        case=Case(scenario, strategy), seed=seed, time=t, heading_deg=heading, reference_deg=reference,
-        rudder_deg=rng.normal(0.0, 1.0, t.shape), active_strategy=active.astype(np.int32),
-        sea_state=code.astype(np.int32), wave_yaw_moment=np.zeros_like(t), significant_wave_height=hs,
+        case=Case(scenario, strategy),
+        seed=seed,
+        time=t,
+        heading_deg=heading,
+        reference_deg=reference,
+        rudder_deg=rng.normal(0.0, 1.0, t.shape),
+        active_strategy=active.astype(np.int32),
+        sea_state=code.astype(np.int32),
+        wave_yaw_moment=np.zeros_like(t),
+        significant_wave_height=hs,
         wave_elevation=hs / 2 * np.sin(0.8 * t + seed),
     )
 
@@ -140,9 +157,9 @@ def test_table3_cells_and_ratios() -> None:
 
 def test_steady_statistics_table() -> None:
     md = format_steady_statistics(_tables())
-    assert _row(md, "PID", r"mean \|e\|")[3] == "0.224 ± 0"      # SS1: 0.4 * 0.56
-    assert _row(md, "PID", r"\|mean e\|")[3] == "0.0280 ± 0"    # 0.05 * 0.56
-    assert _row(md, "PID", "RMS e")[5] == "4.46 ± 0"              # SS4: 0.5 * 8.92
+    assert _row(md, "PID", r"mean \|e\|")[3] == "0.224 ± 0"  # SS1: 0.4 * 0.56
+    assert _row(md, "PID", r"\|mean e\|")[3] == "0.0280 ± 0"  # 0.05 * 0.56
+    assert _row(md, "PID", "RMS e")[5] == "4.46 ± 0"  # SS4: 0.5 * 8.92
     assert _row(md, "PID", r"peak \|e\| min-max over seeds")[3] == "0.504-0.616"
 
 
@@ -152,8 +169,8 @@ def test_table4_and_table5() -> None:
     assert _row(md4, "FOADRC")[1:] == ["9.00", "6.00", "1.50"]
     md5 = format_table5(_tables())
     pid = _row(md5, "PID")
-    assert pid[1:4] == ["0.25", "0.00", "—"]       # paper's step column: 0, no ratio
-    assert pid[4:7] == ["1.50", "0.00", "—"]       # paper 0: no ratio
+    assert pid[1:4] == ["0.25", "0.00", "—"]  # paper's step column: 0, no ratio
+    assert pid[4:7] == ["1.50", "0.00", "—"]  # paper 0: no ratio
     assert pid[7:10] == ["1.50", "1.25", "1.20"]
     assert _row(md5, "FOADRC")[10:13] == ["1.50", "0.63", "2.38"]
 
@@ -173,7 +190,9 @@ def test_fused_against_the_scheduled_and_the_best_fixed_strategy() -> None:
     tables = _tables()
     # fixed segment errors: PID 0.1/1/2, ADRC 0.05/0.5/1, FOADRC 0.03/0.3/0.6; fusion 0.1/0.5/0.6
     tables.fusion_variants["costs_only"] = FusedRow(
-        segment_peak=(_spread(0.036), _spread(0.33), _spread(0.6)), rmse=_spread(0.1), switch_counts=(1, 1, 1),
+        segment_peak=(_spread(0.036), _spread(0.33), _spread(0.6)),
+        rmse=_spread(0.1),
+        switch_counts=(1, 1, 1),
     )
     md = format_fused_against_fixed(tables)
     assert _row(md, "SS1 (4-12 s)")[1:] == ["PID 0.100", "FOADRC 0.0300", "0.100", "1.00", "3.33"]
@@ -206,13 +225,22 @@ def test_run_info_calibration_and_figures(tmp_path: Path) -> None:
 
 def test_write_report(tmp_path: Path) -> None:
     fig = tmp_path / "figures" / "fig8_step_responses.png"
-    out = write_report(_tables(), [fig], tmp_path / "results" / "report.md",
-                       {"k": (1.25, "because")}, {"wall time": "3 s"})
+    out = write_report(
+        _tables(), [fig], tmp_path / "results" / "report.md", {"k": (1.25, "because")}, {"wall time": "3 s"}
+    )
     assert out == tmp_path / "results" / "report.md"
     text = out.read_text(encoding="utf-8")
     assert text.startswith("# ")
-    for heading in ("## Table 3", "## Other steady-state statistics", "## Table 4", "## Table 5",
-                    "## Fig. 9", "## Figures", "## Calibration", "## How to read"):
+    for heading in (
+        "## Table 3",
+        "## Other steady-state statistics",
+        "## Table 4",
+        "## Table 5",
+        "## Fig. 9",
+        "## Figures",
+        "## Calibration",
+        "## How to read",
+    ):
         assert heading in text
     assert "](../figures/fig8_step_responses.png)" in text
     assert "| `k` | 1.25 | because |" in text
@@ -232,8 +260,13 @@ def _assert_png(path: Path) -> None:
 def test_figures_write_pngs(records: list[RunRecord], tmp_path: Path) -> None:
     paths = all_figures(records, tmp_path / "all")
     assert [p.name for p in paths] == [
-        "fig7_wave_height.png", "fig8_step_responses.png", "fig8a_no_disturbance.png", "fig8b_ss1.png",
-        "fig8c_ss3.png", "fig8d_ss4.png", "fig9_fusion.png",
+        "fig7_wave_height.png",
+        "fig8_step_responses.png",
+        "fig8a_no_disturbance.png",
+        "fig8b_ss1.png",
+        "fig8c_ss3.png",
+        "fig8d_ss4.png",
+        "fig9_fusion.png",
     ]
     for p in paths:
         assert p.parent == tmp_path / "all"

@@ -51,8 +51,9 @@ def test_pool_and_dask_give_the_same_records_in_job_order(fmu_pair: tuple[Path, 
 def test_a_failing_run_is_contained_and_explained(fmu_pair: tuple[Path, Path], backend) -> None:
     jobs = [Job(refused, final_heading, case, seed) for case in CASES for seed in SEEDS]
     seen: list[int] = []
-    result = run_campaign(jobs, *fmu_pair, backend, contain_failures=True, progress=False,
-                          on_outcome=lambda i, _: seen.append(i))
+    result = run_campaign(
+        jobs, *fmu_pair, backend, contain_failures=True, progress=False, on_outcome=lambda i, _: seen.append(i)
+    )
     assert sorted(seen) == list(range(len(jobs)))
     failed = [o for o in result.outcomes if o.failed]
     assert len(failed) == len(CASES) and len(result.failures) == len(CASES)
@@ -73,8 +74,9 @@ def test_a_failing_run_is_raised_without_containment(fmu_pair: tuple[Path, Path]
 
 def test_builders_and_keepers_are_picklable_partials(fmu_pair: tuple[Path, Path]) -> None:
     build = functools.partial(short)
-    records = run_jobs([Case("ss1", "ADRC")], [3], build, final_heading, *fmu_pair, progress=False,
-                       backend=ProcessPool(1))
+    records = run_jobs(
+        [Case("ss1", "ADRC")], [3], build, final_heading, *fmu_pair, progress=False, backend=ProcessPool(1)
+    )
     assert records[0][:3] == ("ss1", "ADRC", 3)
 
 
@@ -83,8 +85,13 @@ def test_the_package_sent_to_remote_workers_holds_every_module() -> None:
     import zipfile
 
     names = set(zipfile.ZipFile(io.BytesIO(package_zip())).namelist())
-    for module in ("auvsim/__init__.py", "auvsim/runners/worker.py", "auvsim/montecarlo/run_metrics.py",
-                   "auvsim/campaign.py", "auvsim/strategies.py"):
+    for module in (
+        "auvsim/__init__.py",
+        "auvsim/runners/worker.py",
+        "auvsim/montecarlo/run_metrics.py",
+        "auvsim/campaign.py",
+        "auvsim/strategies.py",
+    ):
         assert module in names
 
 

@@ -38,18 +38,19 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 # per-seed std as large as the mean); its blocks span 23-65 %, so only the
 # paper's direction (> 0) is asserted; seeds 1-6 give the lowest block, 23 %.
 MIN_REDUCTION: dict[tuple[str, str], float] = {
-    ("ss3", "RMSE"): 25.0, ("ss3", "SSE"): 30.0,
-    ("ss4", "RMSE"): 25.0, ("ss4", "SSE"): 0.0,
+    ("ss3", "RMSE"): 25.0,
+    ("ss3", "SSE"): 30.0,
+    ("ss4", "RMSE"): 25.0,
+    ("ss4", "SSE"): 0.0,
 }
-#: Largest |heading - 300 deg| (deg) in either window: measured at most 2.95 deg
-#: (SS3, PID window) over 60 seeds; the later laws stay within 1.3 deg.
+#: Largest |heading - 300 deg| (deg) in either window: the waves' swing about
+#: the held heading, with room; a lost heading is tens of degrees.
 MAX_WINDOW_DEVIATION_DEG = 5.0
-#: Largest |seed-mean RMS heading - 300 deg| (deg): measured within 0.01 deg
-#: (per seed within 0.22 deg); a standing offset like the trial's (3-10 deg) fails it.
+#: Largest |seed-mean RMS heading - 300 deg| (deg): a standing offset like the
+#: trial's (3-10 deg) fails it.
 MAX_RMS_OFFSET_DEG = 0.5
-#: The switch shows at the controller sample after the told code changes:
-#: measured at 100.01 s in all 120 runs; 2 s allows the supervisor to wait
-#: until the vehicle holds its heading.
+#: The switch shows at the controller sample after the told code changes;
+#: 2 s allows the supervisor to wait until the vehicle holds its heading.
 SWITCH_TOLERANCE_S = 2.0
 
 
@@ -172,7 +173,7 @@ def test_the_law_switches_once_at_the_intended_time(trials: st.SeaTrialResults) 
         sc = summary.scenario
         for run in summary.runs:
             assert len(run.switches) == 1, (sc.key, run.seed, run.switches)
-            (time, before, after), = run.switches
+            ((time, before, after),) = run.switches
             assert (before, after) == (codes[sc.earlier], codes[sc.later]), (sc.key, run.seed)
             assert st.SWITCH_TIME <= time <= st.SWITCH_TIME + SWITCH_TOLERANCE_S, (sc.key, run.seed, time)
 
@@ -203,8 +204,21 @@ def test_report_section_has_both_tables_and_the_papers_numbers(trials: st.SeaTri
     for heading in ("Table 6", "Table 7", "| Method |", "Max (deg)", "RMSE (deg)", "SSE (deg)"):
         assert heading in text
     assert text.count("| Method |") == 2
-    for published in ("297.83", "292.67", "295.69", "4.46", "298.76", "3.12", "290.18", "10.63", "295.7", "4.52",
-                      "30.2 %", "57.5 %", "56.1 %"):
+    for published in (
+        "297.83",
+        "292.67",
+        "295.69",
+        "4.46",
+        "298.76",
+        "3.12",
+        "290.18",
+        "10.63",
+        "295.7",
+        "4.52",
+        "30.2 %",
+        "57.5 %",
+        "56.1 %",
+    ):
         assert published in text, published
     assert "ours / paper" in text and "|mean e|" in text
     assert f"exactly one switch in {len(SEEDS)} of {len(SEEDS)} runs" in text
@@ -215,8 +229,11 @@ def test_report_section_has_both_tables_and_the_papers_numbers(trials: st.SeaTri
 
 def test_figures_are_written(trials: st.SeaTrialResults, tmp_path) -> None:
     paths = st.plot_sea_trials(trials, tmp_path)
-    assert [p.name for p in paths] == ["fig10_sea_trial_overview.png", "fig11_sea_trial_ss3.png",
-                                       "fig12_sea_trial_ss4.png"]
+    assert [p.name for p in paths] == [
+        "fig10_sea_trial_overview.png",
+        "fig11_sea_trial_ss3.png",
+        "fig12_sea_trial_ss4.png",
+    ]
     for path in paths:
         assert path.read_bytes()[:8] == PNG_SIGNATURE
     text = st.report_section(trials, paths, relative_to=tmp_path)

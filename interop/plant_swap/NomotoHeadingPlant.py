@@ -35,10 +35,7 @@ class NomotoHeadingPlant(Fmi2Slave):
     """First-order Nomoto heading model with degree inputs and outputs."""
 
     author = "auvsim interop test (plant-swap vendor stand-in)"
-    description = (
-        "First-order Nomoto heading model T r' + r = K delta, psi' = r; "
-        "degrees; heading wrapped to [0, 360)"
-    )
+    description = "First-order Nomoto heading model T r' + r = K delta, psi' = r; degrees; heading wrapped to [0, 360)"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=36.0, step_size=0.01)
 
     def __init__(self, **kwargs):
@@ -55,38 +52,66 @@ class NomotoHeadingPlant(Fmi2Slave):
         self._r = 0.0
         self._stepping = False
 
-        self.register_variable(Real(
-            "RudderAngleDeg", causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
-            description="Rudder angle, degrees, positive turns to starboard (saturated at RudderLimitDeg)",
-        ))
-        self.register_variable(Real(
-            "HeadingDeg", causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
-            description="Heading, degrees, wrapped to [0, 360)",
-            getter=lambda: self._psi % 360.0,
-        ))
-        self.register_variable(Real(
-            "HeadingRateDegS", causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
-            description="Heading rate r, degrees per second",
-            getter=lambda: self._r,
-        ))
-        self.register_variable(Real(
-            "NomotoGain", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-            description="Nomoto gain K, 1/s",
-        ))
-        self.register_variable(Real(
-            "NomotoTimeConstant", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-            description="Nomoto time constant T, s",
-        ))
-        self.register_variable(Real(
-            "RudderLimitDeg", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-            description="Rudder saturation, degrees",
-        ))
-        self.register_variable(Real(
-            "InitialHeadingDeg", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-            description="Heading at the start time, degrees",
-            getter=lambda: self._initial_heading_deg,
-            setter=self._set_initial_heading,
-        ))
+        self.register_variable(
+            Real(
+                "RudderAngleDeg",
+                causality=Fmi2Causality.input,
+                variability=Fmi2Variability.continuous,
+                description="Rudder angle, degrees, positive turns to starboard (saturated at RudderLimitDeg)",
+            )
+        )
+        self.register_variable(
+            Real(
+                "HeadingDeg",
+                causality=Fmi2Causality.output,
+                variability=Fmi2Variability.continuous,
+                description="Heading, degrees, wrapped to [0, 360)",
+                getter=lambda: self._psi % 360.0,
+            )
+        )
+        self.register_variable(
+            Real(
+                "HeadingRateDegS",
+                causality=Fmi2Causality.output,
+                variability=Fmi2Variability.continuous,
+                description="Heading rate r, degrees per second",
+                getter=lambda: self._r,
+            )
+        )
+        self.register_variable(
+            Real(
+                "NomotoGain",
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                description="Nomoto gain K, 1/s",
+            )
+        )
+        self.register_variable(
+            Real(
+                "NomotoTimeConstant",
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                description="Nomoto time constant T, s",
+            )
+        )
+        self.register_variable(
+            Real(
+                "RudderLimitDeg",
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                description="Rudder saturation, degrees",
+            )
+        )
+        self.register_variable(
+            Real(
+                "InitialHeadingDeg",
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                description="Heading at the start time, degrees",
+                getter=lambda: self._initial_heading_deg,
+                setter=self._set_initial_heading,
+            )
+        )
 
     def _set_initial_heading(self, value: float) -> None:
         self._initial_heading_deg = float(value)

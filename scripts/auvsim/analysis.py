@@ -105,31 +105,38 @@ def overshoot(runs: Sequence[RunRecord]) -> float:
 
 
 def fused_row(runs: Sequence[RunRecord]) -> FusedRow:
-    per_run = [metrics.segment_steady_errors(r.time, r.error_deg, paper.FUSED_SEGMENTS, paper.SEGMENT_SETTLE) for r in runs]
+    per_run = [
+        metrics.segment_steady_errors(r.time, r.error_deg, paper.FUSED_SEGMENTS, paper.SEGMENT_SETTLE) for r in runs
+    ]
     segment_peak = tuple(Spread.of(errors[i].peak_abs for errors in per_run) for i in range(len(paper.FUSED_SEGMENTS)))
     rmse = Spread.of(metrics.rmse(r.heading_deg, r.reference_deg) for r in runs)
     if runs[0].case.strategy != "fusion":
         return FusedRow(segment_peak, rmse)
     stats = [metrics.switch_statistics(r.time, r.active_strategy, r.rudder_deg) for r in runs]
-    jumps = [e.rudder_jump_deg / e.max_neighbour_change_deg for s in stats for e in s.events
-             if e.max_neighbour_change_deg > 0]
+    jumps = [
+        e.rudder_jump_deg / e.max_neighbour_change_deg
+        for s in stats
+        for e in s.events
+        if e.max_neighbour_change_deg > 0
+    ]
     return FusedRow(
-        segment_peak, rmse,
+        segment_peak,
+        rmse,
         switch_counts=tuple(s.count for s in stats),
         switch_times=tuple(tuple(e.time for e in s.events) for s in stats),
-        strategy_sequences=tuple((int(r.active_strategy[0]), *(e.to_strategy for e in s.events))
-                                 for r, s in zip(runs, stats)),
+        strategy_sequences=tuple(
+            (int(r.active_strategy[0]), *(e.to_strategy for e in s.events)) for r, s in zip(runs, stats)
+        ),
         min_dwell=min(s.min_dwell_s for s in stats),
         largest_jump_ratio=max(jumps, default=0.0),
     )
 
 
-
-
 def best_fixed_strategies(tables: PaperTables) -> tuple[str, ...]:
     """Per segment, the fixed strategy with the lowest seed-mean steady error."""
     return tuple(
-        min(paper.STRATEGIES, key=lambda s: tables.fused[s].segment_peak[i].mean) for i in range(len(paper.FUSED_SEGMENTS))
+        min(paper.STRATEGIES, key=lambda s: tables.fused[s].segment_peak[i].mean)
+        for i in range(len(paper.FUSED_SEGMENTS))
     )
 
 
@@ -167,6 +174,13 @@ def analyse(records: Iterable[RunRecord]) -> PaperTables:
 
 
 __all__ = [
-    "FusedRow", "PaperTables", "Spread", "SteadyCell", "analyse", "best_fixed_strategies",
-    "overshoot", "response_time", "segment_ratios",
+    "FusedRow",
+    "PaperTables",
+    "Spread",
+    "SteadyCell",
+    "analyse",
+    "best_fixed_strategies",
+    "overshoot",
+    "response_time",
+    "segment_ratios",
 ]

@@ -60,23 +60,43 @@ CALIBRATION: dict[str, tuple[float, str]] = {
 #: paper does not give, and why (docs/design.md, Controller defaults and their sources).
 #: They are not overridden by the scenarios; the report lists them.
 TUNED_DEFAULTS: dict[str, tuple[float, str]] = {
-    "pid_kp / pid_ki / pid_kd": (0.6, "Kp 0.6, Ki 0.2 (inside a 3 deg gate, not while the heading closes on the reference), "
-                                 "Kd 1.8 s on a filtered rate (paper gives no gains): 10.9 s response, 0.2 % overshoot; "
-                                 "the integral removes a current's standing offset without charging on the approach"),
+    "pid_kp / pid_ki / pid_kd": (
+        0.6,
+        "Kp 0.6, Ki 0.2 (inside a 3 deg gate, not while the heading closes on the reference), "
+        "Kd 1.8 s on a filtered rate (paper gives no gains): 10.9 s response, 0.2 % overshoot; "
+        "the integral removes a current's standing offset without charging on the approach",
+    ),
     "eso_b0": (0.276, "the plant's N_delta / (I_z - N_rdot) in deg/deg; the paper's 0.01 makes the loop fail"),
-    "eso_bandwidth": (4.0, "linear ESO w0 = 4 rad/s; the paper's nonlinear ESO (beta 100/300/500, eps 0.0025 deg) "
-                      "turns 0.05 deg sensor noise into 4.3 deg rudder noise"),
-    "adrc_td_acceleration": (0.27, "deg/s^2: the 95 % response time of the TD alone is 4.76 / sqrt(r), so 0.27 aims at "
-                             "the paper's 10 s (the closed loop reaches 95 % in 9.4 s; the paper's r = 5 would give 2 s)"),
-    "adrc_k1 / adrc_k2 / adrc_epsilon": (3.0, "k1 = 1.316/b0, k2 = 1.155/b0 (both small-signal poles at -1 rad/s), "
-                                         "eps = 3 deg: eps = 0.0025 deg leaves no small-signal damping (6-30 % "
-                                         "overshoot); the earlier k1 = 0.02/b0 left a 136 s slow mode"),
-    "feed_forward": (1.0, "u = u0 + (v2_dot - z3)/b0: without the TD acceleration the loop zero gives 5-17 % overshoot"),
-    "foadrc_td_acceleration / kfp / kfi / kfd": (0.6, "r = 0.6 deg/s^2 (6 s response), Kfp 6/b0, Kfi 0.5/b0 "
-                                                 "(lambda 0.5), Kfd 2.5/b0 (mu 0.3), L = 1000"),
-    "schedule_bias": (100.0, "deg^2 added to the strategies the sea-state code does not prefer, so the paper's "
-                      "schedule decides and the costs only override it for a law that fails outright (at 10 deg^2 "
-                      "the fusion chattered between ADRC and FOADRC at sea state 5)"),
+    "eso_bandwidth": (
+        4.0,
+        "linear ESO w0 = 4 rad/s; the paper's nonlinear ESO (beta 100/300/500, eps 0.0025 deg) "
+        "turns 0.05 deg sensor noise into 4.3 deg rudder noise",
+    ),
+    "adrc_td_acceleration": (
+        0.27,
+        "deg/s^2: the 95 % response time of the TD alone is 4.76 / sqrt(r), so 0.27 aims at "
+        "the paper's 10 s (the closed loop reaches 95 % in 9.4 s; the paper's r = 5 would give 2 s)",
+    ),
+    "adrc_k1 / adrc_k2 / adrc_epsilon": (
+        3.0,
+        "k1 = 1.316/b0, k2 = 1.155/b0 (both small-signal poles at -1 rad/s), "
+        "eps = 3 deg: eps = 0.0025 deg leaves no small-signal damping (6-30 % "
+        "overshoot); the earlier k1 = 0.02/b0 left a 136 s slow mode",
+    ),
+    "feed_forward": (
+        1.0,
+        "u = u0 + (v2_dot - z3)/b0: without the TD acceleration the loop zero gives 5-17 % overshoot",
+    ),
+    "foadrc_td_acceleration / kfp / kfi / kfd": (
+        0.6,
+        "r = 0.6 deg/s^2 (6 s response), Kfp 6/b0, Kfi 0.5/b0 (lambda 0.5), Kfd 2.5/b0 (mu 0.3), L = 1000",
+    ),
+    "schedule_bias": (
+        100.0,
+        "deg^2 added to the strategies the sea-state code does not prefer, so the paper's "
+        "schedule decides and the costs only override it for a law that fails outright (at 10 deg^2 "
+        "the fusion chattered between ADRC and FOADRC at sea state 5)",
+    ),
 }
 
 #: Supervisor settings the fused scenario is also run with (controller
@@ -148,21 +168,29 @@ def switching_variant_cases() -> list[Case]:
 def experiment(case: Case, seed: int, calibration: Mapping[str, float] | None = None) -> Experiment:
     """The co-simulation of `case` with plant seed `seed`; `calibration`
     replaces the values of :data:`CALIBRATION` (scripts/calibrate_wave_gain.py)."""
-    controller = {"strategy": strategies.CODES[case.strategy], **(SWITCHING_VARIANTS[case.variant] if case.variant else {})}
+    controller = {
+        "strategy": strategies.CODES[case.strategy],
+        **(SWITCHING_VARIANTS[case.variant] if case.variant else {}),
+    }
     plant = {"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()}, **(calibration or {})}
     step = math.radians(paper.STEP_DEG)
     if case.scenario == "fused":
         return Experiment(
-            stop_time=paper.FUSED_DURATION, reference=step, sea_state=paper.FUSED_SCHEDULE,
+            stop_time=paper.FUSED_DURATION,
+            reference=step,
+            sea_state=paper.FUSED_SCHEDULE,
             plant_parameters={**plant, "initial_heading": step},
             controller_parameters=controller,
         )
     code = SCENARIO_CODES[case.scenario]
     quiet = NO_DISTURBANCE_PLANT_PARAMETERS if code == 0 else {}
     return Experiment(
-        stop_time=STEP_DURATION, reference=StepReference(initial=0.0, step=step),
-        sea_state=((0.0, code),), plant_parameters=plant,
-        controller_parameters=controller, plant_parameters_if_declared=quiet,
+        stop_time=STEP_DURATION,
+        reference=StepReference(initial=0.0, step=step),
+        sea_state=((0.0, code),),
+        plant_parameters=plant,
+        controller_parameters=controller,
+        plant_parameters_if_declared=quiet,
     )
 
 
@@ -171,7 +199,11 @@ def record(case: Case, seed: int, result: CoSimResult) -> RunRecord:
     heading = np.degrees(np.unwrap(result.heading))
     reference = np.degrees(np.unwrap(result.reference))
     return RunRecord(
-        case=case, seed=seed, time=result.time, heading_deg=heading, reference_deg=reference,
+        case=case,
+        seed=seed,
+        time=result.time,
+        heading_deg=heading,
+        reference_deg=reference,
         rudder_deg=np.degrees(result["controller.rudder_command"]),
         active_strategy=result["controller.active_strategy"].astype(np.int32),
         sea_state=result["plant.sea_state"].astype(np.int32),
@@ -208,6 +240,18 @@ def by_case(records: Iterable[RunRecord]) -> dict[Case, list[RunRecord]]:
 
 
 __all__ = [
-    "CALIBRATION", "SWITCHING_VARIANTS", "TUNED_DEFAULTS", "Case", "RunRecord", "STEADY_START", "STEP_DURATION",
-    "by_case", "experiment", "fused_cases", "record", "run_paper_cases", "step_cases", "switching_variant_cases",
+    "CALIBRATION",
+    "SWITCHING_VARIANTS",
+    "TUNED_DEFAULTS",
+    "Case",
+    "RunRecord",
+    "STEADY_START",
+    "STEP_DURATION",
+    "by_case",
+    "experiment",
+    "fused_cases",
+    "record",
+    "run_paper_cases",
+    "step_cases",
+    "switching_variant_cases",
 ]

@@ -30,7 +30,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--initial-deg", type=float, default=0.0, help="initial heading (deg)")
     parser.add_argument("--reference-deg", type=float, default=8.0, help="heading reference from t = 0 (deg)")
     parser.add_argument("--stop-time", type=float, default=60.0)
-    parser.add_argument("--strategy", type=int, default=0, help="controller strategy (0 fusion, 1 PID, 2 ADRC, 3 FOADRC)")
+    parser.add_argument(
+        "--strategy", type=int, default=0, help="controller strategy (0 fusion, 1 PID, 2 ADRC, 3 FOADRC)"
+    )
     args = parser.parse_args(argv)
     try:
         cmap = load_connection_map(args.map)
@@ -46,15 +48,18 @@ def main(argv: list[str] | None = None) -> int:
     print("OK")
     if args.run:
         experiment = Experiment(
-            stop_time=args.stop_time, reference=math.radians(args.reference_deg),
+            stop_time=args.stop_time,
+            reference=math.radians(args.reference_deg),
             plant_parameters={"initial_heading": math.radians(args.initial_deg)},
             controller_parameters={"strategy": args.strategy},
         )
         result = simulate_closed_loop(experiment, args.fmu, args.controller, connection_map=args.map)
         error = heading_error_deg(result.reference, result.heading)
         late = result.time >= 0.5 * args.stop_time
-        print(f"final heading {math.degrees(float(result.heading[-1])):.4f} deg, "
-              f"peak |error| over the second half {np.abs(error[late]).max():.4g} deg")
+        print(
+            f"final heading {math.degrees(float(result.heading[-1])):.4f} deg, "
+            f"peak |error| over the second half {np.abs(error[late]).max():.4g} deg"
+        )
     return 0
 
 

@@ -149,15 +149,20 @@ class HeadingConvention(enum.Enum):
     def parse(cls, text: str) -> "HeadingConvention":
         key = "".join(str(text).lower().split())
         aliases = {
-            "[0,360)": cls.POSITIVE, "[0,2pi)": cls.POSITIVE, "positive": cls.POSITIVE,
-            "(-180,180]": cls.SIGNED, "(-pi,pi]": cls.SIGNED, "signed": cls.SIGNED,
-            "unwrapped": cls.UNWRAPPED, "any": cls.UNWRAPPED,
+            "[0,360)": cls.POSITIVE,
+            "[0,2pi)": cls.POSITIVE,
+            "positive": cls.POSITIVE,
+            "(-180,180]": cls.SIGNED,
+            "(-pi,pi]": cls.SIGNED,
+            "signed": cls.SIGNED,
+            "unwrapped": cls.UNWRAPPED,
+            "any": cls.UNWRAPPED,
         }
         try:
             return aliases[key]
         except KeyError:
             raise ConnectionMapError(
-                f"unknown heading convention {text!r}; use \"[0,360)\", \"(-180,180]\" or \"unwrapped\""
+                f'unknown heading convention {text!r}; use "[0,360)", "(-180,180]" or "unwrapped"'
             ) from None
 
     def label(self, unit: str | None) -> str:
@@ -354,9 +359,7 @@ class ConnectionMap:
         """
         problems: list[str] = []
         if self.model_identifier and model_identifier and self.model_identifier != model_identifier:
-            problems.append(
-                f"the map is for {self.model_identifier!r}, the FMU is {model_identifier!r}"
-            )
+            problems.append(f"the map is for {self.model_identifier!r}, the FMU is {model_identifier!r}")
 
         def fits(signal: Signal, causalities: tuple[str, ...], types: tuple[str, ...], what: str) -> None:
             var = variables.get(signal.variable)
@@ -388,7 +391,9 @@ class ConnectionMap:
             fits(signal, ("output",), ("Real",), "output")
         for signal in self.parameters.values():
             if signal is not None:
-                fits(signal, ("parameter", "input"), ("Real", "Integer", "Boolean", "Enumeration", "String"), "parameter")
+                fits(
+                    signal, ("parameter", "input"), ("Real", "Integer", "Boolean", "Enumeration", "String"), "parameter"
+                )
         for name in self.fixed_parameters:
             var = variables.get(name)
             if var is None:
@@ -397,7 +402,9 @@ class ConnectionMap:
                 problems.append(f"fixed parameter {name} has causality {var.causality}")
         if problems:
             where = f" ({self.source})" if self.source else ""
-            raise ConnectionMapError("connection map does not fit the plant FMU" + where + ":\n  " + "\n  ".join(problems))
+            raise ConnectionMapError(
+                "connection map does not fit the plant FMU" + where + ":\n  " + "\n  ".join(problems)
+            )
 
     def check_headings(self, columns: Mapping[str, np.ndarray], time: np.ndarray, prefix: str) -> None:
         """Check recorded vendor heading columns against their declared convention."""
@@ -425,8 +432,10 @@ class ConnectionMap:
             out["description"] = self.description
         if self.model_identifier:
             out["model_identifier"] = self.model_identifier
-        out["inputs"] = {"rudder_command": self.rudder.to_dict(),
-                         "sea_state": self.sea_state.to_dict() if self.sea_state else None}
+        out["inputs"] = {
+            "rudder_command": self.rudder.to_dict(),
+            "sea_state": self.sea_state.to_dict() if self.sea_state else None,
+        }
         out["outputs"] = {role: s.to_dict() for role, s in self.outputs.items()}
         out["parameters"] = {k: (s.to_dict() if s else None) for k, s in self.parameters.items()}
         out["fixed_parameters"] = dict(self.fixed_parameters)
@@ -450,8 +459,16 @@ def connection_map_from_dict(data: Mapping[str, Any], source: Path | None = None
     version = data.get("version", FORMAT_VERSION)
     if version != FORMAT_VERSION:
         raise ConnectionMapError(f"{where}version {version!r}, this reader handles {FORMAT_VERSION}")
-    unknown = set(data) - {"format", "version", "description", "model_identifier", "inputs", "outputs",
-                           "parameters", "fixed_parameters"}
+    unknown = set(data) - {
+        "format",
+        "version",
+        "description",
+        "model_identifier",
+        "inputs",
+        "outputs",
+        "parameters",
+        "fixed_parameters",
+    }
     if unknown:
         raise ConnectionMapError(f"{where}unknown keys {sorted(unknown)}")
     try:
@@ -484,8 +501,12 @@ def connection_map_from_dict(data: Mapping[str, Any], source: Path | None = None
     except ConnectionMapError as exc:
         raise ConnectionMapError(f"{where}{exc}") from None
     return ConnectionMap(
-        inputs=inputs, outputs=outputs, parameters=parameters, fixed_parameters=fixed,
-        model_identifier=data.get("model_identifier"), description=str(data.get("description", "")),
+        inputs=inputs,
+        outputs=outputs,
+        parameters=parameters,
+        fixed_parameters=fixed,
+        model_identifier=data.get("model_identifier"),
+        description=str(data.get("description", "")),
         source=source,
     )
 
@@ -541,4 +562,3 @@ __all__ = [
     "load_connection_map",
     "resolve_connection_map",
 ]
-

@@ -176,9 +176,16 @@ _COMPILED_FUNCTION_FIELDS = (
 )
 #: The LoopArgs struct's blocks.
 _COMPILED_BLOCKS = (
-    "plant_out_real", "plant_out_integer", "plant_out_boolean",
-    "controller_out_real", "controller_out_integer", "controller_out_boolean",
-    "plant_in_real", "plant_in_integer", "controller_in_real", "controller_in_integer",
+    "plant_out_real",
+    "plant_out_integer",
+    "plant_out_boolean",
+    "controller_out_real",
+    "controller_out_integer",
+    "controller_out_boolean",
+    "plant_in_real",
+    "plant_in_integer",
+    "controller_in_real",
+    "controller_in_integer",
 )
 
 
@@ -187,25 +194,40 @@ class _CFmu(ctypes.Structure):
 
 
 class _CBlock(ctypes.Structure):
-    _fields_ = [("vr", ctypes.c_void_p), ("values", ctypes.c_void_p), ("len", ctypes.c_size_t),
-                ("record", ctypes.c_void_p)]
+    _fields_ = [
+        ("vr", ctypes.c_void_p),
+        ("values", ctypes.c_void_p),
+        ("len", ctypes.c_size_t),
+        ("record", ctypes.c_void_p),
+    ]
 
 
 class _CLoopArgs(ctypes.Structure):
     _fields_ = (
         [("plant", _CFmu), ("controller", _CFmu)]
         + [(name, _CBlock) for name in _COMPILED_BLOCKS]
-        + [("i_measured", ctypes.c_size_t), ("i_rudder", ctypes.c_size_t),
-           ("reference", ctypes.c_void_p), ("sea_state", ctypes.c_void_p),
-           ("controller_sea_state", ctypes.c_void_p),
-           ("t0", ctypes.c_double), ("h", ctypes.c_double), ("n", ctypes.c_size_t),
-           ("int_inputs_set", ctypes.c_int)]
+        + [
+            ("i_measured", ctypes.c_size_t),
+            ("i_rudder", ctypes.c_size_t),
+            ("reference", ctypes.c_void_p),
+            ("sea_state", ctypes.c_void_p),
+            ("controller_sea_state", ctypes.c_void_p),
+            ("t0", ctypes.c_double),
+            ("h", ctypes.c_double),
+            ("n", ctypes.c_size_t),
+            ("int_inputs_set", ctypes.c_int),
+        ]
     )
 
 
 class _CLoopOutcome(ctypes.Structure):
-    _fields_ = [("step", ctypes.c_size_t), ("phase", ctypes.c_int), ("function", ctypes.c_int),
-                ("status", ctypes.c_int), ("int_inputs_set", ctypes.c_int)]
+    _fields_ = [
+        ("step", ctypes.c_size_t),
+        ("phase", ctypes.c_int),
+        ("function", ctypes.c_int),
+        ("status", ctypes.c_int),
+        ("int_inputs_set", ctypes.c_int),
+    ]
 
 
 #: Loaded compiled-loop libraries by path (one load per process).
@@ -235,8 +257,10 @@ def compiled_loop_library() -> tuple[ctypes.CDLL | None, str]:
     layout = (library.cosim_loop_abi_version(), library.cosim_loop_args_size(), library.cosim_loop_outcome_size())
     expected = (_COMPILED_ABI_VERSION, ctypes.sizeof(_CLoopArgs), ctypes.sizeof(_CLoopOutcome))
     if layout != expected:
-        return None, (f"{path} has ABI version/struct sizes {layout}, this master expects {expected} "
-                      f"(rebuild it with: {COSIM_LOOP_BUILD_COMMAND})")
+        return None, (
+            f"{path} has ABI version/struct sizes {layout}, this master expects {expected} "
+            f"(rebuild it with: {COSIM_LOOP_BUILD_COMMAND})"
+        )
     _COMPILED_LIBRARIES[path] = library
     return library, ""
 
@@ -246,8 +270,15 @@ class _CompiledLoop:
     functions, components and value blocks resolved once; the per-run series
     and records filled in by :meth:`run`."""
 
-    def __init__(self, library: ctypes.CDLL, plant: FmuSlave, controller: FmuSlave,
-                 blocks: Mapping[str, ValueBlock], i_measured: int, i_rudder: int) -> None:
+    def __init__(
+        self,
+        library: ctypes.CDLL,
+        plant: FmuSlave,
+        controller: FmuSlave,
+        blocks: Mapping[str, ValueBlock],
+        i_measured: int,
+        i_rudder: int,
+    ) -> None:
         self._run = library.cosim_loop_run
         self.args = _CLoopArgs()
         for field_name, slave in (("plant", plant), ("controller", controller)):
@@ -270,9 +301,17 @@ class _CompiledLoop:
         self.args.i_measured = i_measured
         self.args.i_rudder = i_rudder
 
-    def run(self, n: int, t0: float, h: float, reference: np.ndarray, sea_state: np.ndarray,
-            controller_sea_state: np.ndarray, records: Mapping[int, np.ndarray],
-            int_inputs_set: bool) -> tuple[int, _CLoopOutcome]:
+    def run(
+        self,
+        n: int,
+        t0: float,
+        h: float,
+        reference: np.ndarray,
+        sea_state: np.ndarray,
+        controller_sea_state: np.ndarray,
+        records: Mapping[int, np.ndarray],
+        int_inputs_set: bool,
+    ) -> tuple[int, _CLoopOutcome]:
         """Call ``cosim_loop_run``; ``records`` maps ``id(block)`` to its record."""
         args = self.args
         series = (
@@ -286,8 +325,7 @@ class _CompiledLoop:
         for block, cblock in self._blocks:
             record = records.get(id(block))
             if record is not None and block.size:
-                if record.shape != (n + 1, block.size) or record.dtype != block.dtype \
-                        or not record.flags.c_contiguous:
+                if record.shape != (n + 1, block.size) or record.dtype != block.dtype or not record.flags.c_contiguous:
                     raise ValueError(f"record of {block.names} has the wrong shape or type")
                 cblock.record = record.ctypes.data
             else:
@@ -484,9 +522,7 @@ class ClosedLoop:
         self._p_in_int = p.block([sea_state.variable] if sea_state is not None else [], "Integer")
         self._c_in_real = c.block([CONTROLLER_REFERENCE_INPUT, CONTROLLER_HEADING_INPUT], "Real")
         self._c_in_int = c.block([CONTROLLER_SEA_STATE_INPUT], "Integer")
-        for slave, name in (
-            (p, measured.variable), (p, cmap.heading.variable), (c, CONTROLLER_RUDDER_OUTPUT)
-        ):
+        for slave, name in ((p, measured.variable), (p, cmap.heading.variable), (c, CONTROLLER_RUDDER_OUTPUT)):
             if slave.variable(name).causality != "output":
                 raise ValueError(f"{slave.model_identifier}.{name} is not an output")
         self._i_measured = self._p_out[0].index(measured.variable)
@@ -494,9 +530,7 @@ class ClosedLoop:
         # Conversions of the two coupled signals, as plain floats for the loop.
         # Identity map with a [0, 2 pi) heading: nothing to do (the original loop).
         self._convert = not (
-            rudder.is_identity
-            and measured.is_identity
-            and measured.convention is HeadingConvention.POSITIVE
+            rudder.is_identity and measured.is_identity and measured.convention is HeadingConvention.POSITIVE
         )
         self._heading_offset = measured.offset
         self._heading_scale = measured.scale
@@ -504,10 +538,9 @@ class ClosedLoop:
         self._rudder_offset = rudder.offset
         # Recorded blocks, in column order: plant inputs, plant outputs,
         # controller inputs, controller outputs.
-        self._recorded: list[tuple[str, ValueBlock]] = (
-            [(PLANT_PREFIX, b) for b in (self._p_in_real, self._p_in_int, *self._p_out)]
-            + [(CONTROLLER_PREFIX, b) for b in (self._c_in_real, self._c_in_int, *self._c_out)]
-        )
+        self._recorded: list[tuple[str, ValueBlock]] = [
+            (PLANT_PREFIX, b) for b in (self._p_in_real, self._p_in_int, *self._p_out)
+        ] + [(CONTROLLER_PREFIX, b) for b in (self._c_in_real, self._c_in_int, *self._c_out)]
 
     def _prepare_compiled_loop(self) -> _CompiledLoop | None:
         """The compiled loop's arguments, or None (and :attr:`compiled_unavailable` says why)."""
@@ -521,17 +554,20 @@ class ClosedLoop:
         library, reason = compiled_loop_library()
         if library is None:
             if os.environ.get(REQUIRE_COMPILED_LOOP_ENV, "") not in ("", "0"):
-                raise RuntimeError(f"{REQUIRE_COMPILED_LOOP_ENV} is set but the compiled loop "
-                                   f"is unavailable: {reason}")
+                raise RuntimeError(f"{REQUIRE_COMPILED_LOOP_ENV} is set but the compiled loop is unavailable: {reason}")
             self.compiled_unavailable = reason
             return None
         blocks = {
-            "plant_out_real": self._p_out[0], "plant_out_integer": self._p_out[1],
+            "plant_out_real": self._p_out[0],
+            "plant_out_integer": self._p_out[1],
             "plant_out_boolean": self._p_out[2],
-            "controller_out_real": self._c_out[0], "controller_out_integer": self._c_out[1],
+            "controller_out_real": self._c_out[0],
+            "controller_out_integer": self._c_out[1],
             "controller_out_boolean": self._c_out[2],
-            "plant_in_real": self._p_in_real, "plant_in_integer": self._p_in_int,
-            "controller_in_real": self._c_in_real, "controller_in_integer": self._c_in_int,
+            "plant_in_real": self._p_in_real,
+            "plant_in_integer": self._p_in_int,
+            "controller_in_real": self._c_in_real,
+            "controller_in_integer": self._c_in_int,
         }
         return _CompiledLoop(library, self.plant, self.controller, blocks, self._i_measured, self._i_rudder)
 
@@ -603,7 +639,7 @@ class ClosedLoop:
         for name, column in columns.items():
             if name in canonical and not np.array_equal(canonical[name], column):
                 # A vendor variable named like a role but holding other values.
-                name = PLANT_PREFIX + "raw." + name[len(PLANT_PREFIX):]
+                name = PLANT_PREFIX + "raw." + name[len(PLANT_PREFIX) :]
             out[name] = column
         out.update(canonical)
         return out
@@ -626,8 +662,10 @@ class ClosedLoop:
             except FMICallException as exc:
                 # A plain message: FMICallException does not survive pickling
                 # out of a campaign's worker process.
-                raise CoSimulationError(f"setting the {slave.model_identifier} parameters {dict(values)} "
-                                        f"failed: {exc} (the FMU's log names the refused variable)") from exc
+                raise CoSimulationError(
+                    f"setting the {slave.model_identifier} parameters {dict(values)} "
+                    f"failed: {exc} (the FMU's log names the refused variable)"
+                ) from exc
         try:
             for slave in (p, c):
                 slave.setup_experiment(experiment.start_time, experiment.stop_time)
@@ -714,9 +752,7 @@ class ClosedLoop:
                     if status > fmi2Warning:
                         raise FMICallException(function="fmi2DoStep", status=status)
         except FMICallException as exc:
-            raise CoSimulationError(
-                f"{self._phase} failed at step {k} (t = {t0 + k * h:.6g} s): {exc}"
-            ) from exc
+            raise CoSimulationError(f"{self._phase} failed at step {k} (t = {t0 + k * h:.6g} s): {exc}") from exc
 
     def _compiled_loop(
         self,
@@ -742,9 +778,7 @@ class ClosedLoop:
         k = int(outcome.step)
         self._phase = _COMPILED_PHASES[outcome.phase]
         exc = FMICallException(function=_COMPILED_FUNCTIONS[outcome.function], status=outcome.status)
-        raise CoSimulationError(
-            f"{self._phase} failed at step {k} (t = {t0 + k * h:.6g} s): {exc}"
-        ) from exc
+        raise CoSimulationError(f"{self._phase} failed at step {k} (t = {t0 + k * h:.6g} s): {exc}") from exc
 
     def close(self) -> None:
         """Terminate (if needed) and free both instances; always frees both."""

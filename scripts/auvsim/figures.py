@@ -40,7 +40,10 @@ COLORS: dict[str, str] = {"PID": "tab:green", "ADRC": "tab:blue", "FOADRC": "tab
 SEA_STATE_COLORS: dict[int, str] = {1: "tab:green", 3: "tab:blue", 4: "tab:red"}
 #: Panel title of each step scenario.
 CASE_TITLES: dict[str, str] = {
-    "no_disturbance": "no disturbance", "ss1": "sea state 1", "ss3": "sea state 3", "ss4": "sea state 4",
+    "no_disturbance": "no disturbance",
+    "ss1": "sea state 1",
+    "ss3": "sea state 3",
+    "ss4": "sea state 4",
 }
 #: Fig. 8 sub-figure letter of each step scenario.
 CASE_LETTERS: dict[str, str] = {"no_disturbance": "a", "ss1": "b", "ss3": "c", "ss4": "d"}
@@ -117,15 +120,24 @@ def _shade_segments(ax: Axes, label: bool = False) -> None:
         if start > 0:
             ax.axvline(start, color="0.5", lw=0.8, ls=":")
         if label:
-            ax.text((start + end) / 2, 0.97, f"SS{code}", transform=ax.get_xaxis_transform(),
-                    ha="center", va="top", fontsize=9, color=SEA_STATE_COLORS[code])
+            ax.text(
+                (start + end) / 2,
+                0.97,
+                f"SS{code}",
+                transform=ax.get_xaxis_transform(),
+                ha="center",
+                va="top",
+                fontsize=9,
+                color=SEA_STATE_COLORS[code],
+            )
 
 
 # ------------------------------------------------------------------- Fig. 7
 
 
-def fig7_wave_heights(records: Sequence[RunRecord], out: Path, *, seed: int | None = None,
-                      strategy: str = "PID") -> Path:
+def fig7_wave_heights(
+    records: Sequence[RunRecord], out: Path, *, seed: int | None = None, strategy: str = "PID"
+) -> Path:
     """Fig. 7 in spirit: wave elevation (m) of SS1, SS3, SS4 with the significant wave height.
 
     One panel per sea state shows the elevation record of the step-case run of
@@ -169,8 +181,10 @@ def fig7_wave_heights(records: Sequence[RunRecord], out: Path, *, seed: int | No
         lim = max(hs, float(np.max(np.abs(run.wave_elevation)))) * 1.15 or 1.0
         ax.set_ylim(-lim, lim)
         ax.set_ylabel("elevation [m]")
-        ax.set_title(f"Sea state {code}: wave elevation, seed {run.seed} "
-                     f"(4 std = {4 * np.std(run.wave_elevation):.3g} m)", fontsize=10)
+        ax.set_title(
+            f"Sea state {code}: wave elevation, seed {run.seed} (4 std = {4 * np.std(run.wave_elevation):.3g} m)",
+            fontsize=10,
+        )
         ax.grid(True, alpha=0.4)
         ax.legend(loc="lower right", fontsize=8, ncol=3, framealpha=0.9)
     axes[-1].set_xlabel("time [s]")
@@ -183,9 +197,15 @@ def fig7_wave_heights(records: Sequence[RunRecord], out: Path, *, seed: int | No
     means = [float(np.mean(v)) if v else np.nan for v in hs_measured]
     stds = [float(np.std(v)) if v else 0.0 for v in hs_measured]
     n_seeds = max((len(v) for v in hs_measured), default=0)
-    bars_ax.bar(x + width / 2, means, width, yerr=stds, capsize=4,
-                color=[SEA_STATE_COLORS[int(s[2:])] for s in scenarios],
-                label=f"4 std($\\zeta$), mean $\\pm$ std of {n_seeds} seed(s)")
+    bars_ax.bar(
+        x + width / 2,
+        means,
+        width,
+        yerr=stds,
+        capsize=4,
+        color=[SEA_STATE_COLORS[int(s[2:])] for s in scenarios],
+        label=f"4 std($\\zeta$), mean $\\pm$ std of {n_seeds} seed(s)",
+    )
     bars_ax.set_xticks(x, [f"SS{s[2:]}" for s in scenarios])
     bars_ax.set_ylabel("wave height [m]")
     bars_ax.set_title("Significant wave height: record vs table", fontsize=10)
@@ -213,8 +233,9 @@ def fig7_wave_heights(records: Sequence[RunRecord], out: Path, *, seed: int | No
     sched_ax.set_title("Fused run: sea-state code vs time (cf. Fig. 7 (b))", fontsize=10)
     sched_ax.grid(True, alpha=0.4)
 
-    fig.suptitle("In the spirit of Fig. 7: wave height per sea state (step-case runs, "
-                 f"{strategy}, seed {seed})", fontsize=12)
+    fig.suptitle(
+        f"In the spirit of Fig. 7: wave height per sea state (step-case runs, {strategy}, seed {seed})", fontsize=12
+    )
     return _save(fig, Path(out) / "fig7_wave_height.png")
 
 
@@ -240,14 +261,15 @@ def _fig8_legend(fig: plt.Figure, seed: int | None, n_seeds: int) -> None:
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color=COLORS[s], lw=2.0, label=s) for s in paper.STRATEGIES]
-    handles += [Line2D([], [], color="k", ls="--", lw=1.1, label="reference"),
-                Line2D([], [], color="0.4", lw=0.8, alpha=0.6, label=f"thin: seed {seed}"),
-                Line2D([], [], color="0.4", lw=2.0, label=f"thick: mean of {n_seeds} seeds")]
+    handles += [
+        Line2D([], [], color="k", ls="--", lw=1.1, label="reference"),
+        Line2D([], [], color="0.4", lw=0.8, alpha=0.6, label=f"thin: seed {seed}"),
+        Line2D([], [], color="0.4", lw=2.0, label=f"thick: mean of {n_seeds} seeds"),
+    ]
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=9)
 
 
-def _plot_step_case(ax: Axes, zoom: Axes, groups: dict[Case, list[RunRecord]], scenario: str,
-                    seed: int | None) -> int:
+def _plot_step_case(ax: Axes, zoom: Axes, groups: dict[Case, list[RunRecord]], scenario: str, seed: int | None) -> int:
     """Full response on `ax`, zoom on the seed means around the target on `zoom`;
     returns the largest number of seeds of a strategy."""
     letter = CASE_LETTERS.get(scenario, "?")
@@ -281,8 +303,16 @@ def _plot_step_case(ax: Axes, zoom: Axes, groups: dict[Case, list[RunRecord]], s
     zoom.set_xlim(zoom_start, t_end)
     zoom.set_ylim(target - half, target + half)
     zoom.axvspan(min(STEADY_START, t_end), t_end, color="0.85", alpha=0.45, lw=0)
-    zoom.text(0.99, 0.95, f"seed means, {target:g} $\\pm$ {half:g} deg; grey: steady window",
-              transform=zoom.transAxes, ha="right", va="top", fontsize=7, color="0.3")
+    zoom.text(
+        0.99,
+        0.95,
+        f"seed means, {target:g} $\\pm$ {half:g} deg; grey: steady window",
+        transform=zoom.transAxes,
+        ha="right",
+        va="top",
+        fontsize=7,
+        color="0.3",
+    )
     ax.set_xlim(0.0, t_end)
     return max(len(r) for r in runs_by_strategy.values())
 
@@ -311,8 +341,11 @@ def fig8_step_responses(records: Sequence[RunRecord], out: Path, *, seed: int | 
         ax = fig.add_subplot(inner[0])
         zoom = fig.add_subplot(inner[1])
         n_seeds = max(n_seeds, _plot_step_case(ax, zoom, groups, scenario, seed))
-    fig.suptitle(f"Fig. 8 (a-d): {paper.STEP_DEG:g} deg heading step with PID, ADRC and FOADRC "
-                 "(top: full response, bottom: zoom around the target)", fontsize=12)
+    fig.suptitle(
+        f"Fig. 8 (a-d): {paper.STEP_DEG:g} deg heading step with PID, ADRC and FOADRC "
+        "(top: full response, bottom: zoom around the target)",
+        fontsize=12,
+    )
     _fig8_legend(fig, seed, n_seeds)
     paths.append(_save(fig, out / "fig8_step_responses.png"))
 
@@ -320,8 +353,10 @@ def fig8_step_responses(records: Sequence[RunRecord], out: Path, *, seed: int | 
         fig, (ax, zoom) = plt.subplots(2, 1, figsize=(9, 8), layout="constrained", height_ratios=(1.5, 1))
         n = _plot_step_case(ax, zoom, groups, scenario, seed)
         ax.set_title("full response", fontsize=10)
-        fig.suptitle(f"Fig. 8 ({CASE_LETTERS[scenario]}): {paper.STEP_DEG:g} deg heading step, "
-                     f"{CASE_TITLES[scenario]}", fontsize=12)
+        fig.suptitle(
+            f"Fig. 8 ({CASE_LETTERS[scenario]}): {paper.STEP_DEG:g} deg heading step, {CASE_TITLES[scenario]}",
+            fontsize=12,
+        )
         _fig8_legend(fig, seed, n)
         paths.append(_save(fig, out / f"fig8{CASE_LETTERS[scenario]}_{scenario}.png"))
     return paths
@@ -346,7 +381,8 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
     cases = [Case("fused", s) for s in shown]
     seed = _pick_seed(groups, cases, seed)
     fig, (ax_h, ax_ss, ax_act, ax_e) = plt.subplots(
-        4, 1, figsize=(11, 11), sharex=True, constrained_layout=True, height_ratios=(2.2, 0.8, 0.9, 1.8))
+        4, 1, figsize=(11, 11), sharex=True, constrained_layout=True, height_ratios=(2.2, 0.8, 0.9, 1.8)
+    )
 
     reference_drawn = False
     n_seeds = 0
@@ -364,15 +400,22 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
         n_seeds = max(n_seeds, len(runs))
         ax_e.plot(run.time, np.abs(run.error_deg), color=COLORS[strategy], lw=0.6, alpha=0.35)
         t_mean, abs_mean = _seed_mean_abs_error(runs)
-        ax_e.plot(t_mean, _moving_average(abs_mean, t_mean, WAVE_PERIOD / 2), color=COLORS[strategy],
-                  lw=lw + 0.4, ls=ls, label=f"{strategy}: seed-mean |e|, smoothed")
+        ax_e.plot(
+            t_mean,
+            _moving_average(abs_mean, t_mean, WAVE_PERIOD / 2),
+            color=COLORS[strategy],
+            lw=lw + 0.4,
+            ls=ls,
+            label=f"{strategy}: seed-mean |e|, smoothed",
+        )
     if not reference_drawn:
         _no_data(ax_h, "the fused scenario")
     else:
         ax_h.legend(loc="lower left", fontsize=8, ncol=5, framealpha=0.9)
     ax_h.set_ylabel("heading [deg]")
-    ax_h.set_title(f"(a) heading, seed {seed} (fusion dashed: it runs PID in SS1, ADRC in SS3, FOADRC in SS4)",
-                   fontsize=10)
+    ax_h.set_title(
+        f"(a) heading, seed {seed} (fusion dashed: it runs PID in SS1, ADRC in SS3, FOADRC in SS4)", fontsize=10
+    )
     ax_h.grid(True, alpha=0.4)
     _shade_segments(ax_h, label=True)
 
@@ -389,13 +432,25 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
     fusion_runs = groups.get(Case("fused", "fusion"), [])
     for r in fusion_runs:
         one = r.seed == seed
-        ax_act.step(r.time, r.active_strategy, where="post", color=COLORS["fusion"],
-                    lw=2.0 if one else 0.8, alpha=1.0 if one else 0.4,
-                    label=f"seed {r.seed}" if one else None)
+        ax_act.step(
+            r.time,
+            r.active_strategy,
+            where="post",
+            color=COLORS["fusion"],
+            lw=2.0 if one else 0.8,
+            alpha=1.0 if one else 0.4,
+            label=f"seed {r.seed}" if one else None,
+        )
         if one:
             for i in np.nonzero(np.diff(r.active_strategy))[0]:
-                ax_act.annotate(f"{r.time[i + 1]:.2f} s", (r.time[i + 1], r.active_strategy[i + 1]),
-                                xytext=(4, 4), textcoords="offset points", fontsize=8, color=COLORS["fusion"])
+                ax_act.annotate(
+                    f"{r.time[i + 1]:.2f} s",
+                    (r.time[i + 1], r.active_strategy[i + 1]),
+                    xytext=(4, 4),
+                    textcoords="offset points",
+                    fontsize=8,
+                    color=COLORS["fusion"],
+                )
     if len(fusion_runs) > 1:
         ax_act.plot([], [], color=COLORS["fusion"], lw=0.8, alpha=0.4, label=f"all {len(fusion_runs)} seeds")
     if fusion_runs:
@@ -411,15 +466,20 @@ def fig9_fusion(records: Sequence[RunRecord], out: Path, *, seed: int | None = N
 
     ax_e.set_ylabel("|heading error| [deg]")
     ax_e.set_xlabel("time [s]")
-    ax_e.set_title(f"(d) |e|: thin seed {seed}; thick mean of {n_seeds} seed(s), "
-                   f"centred moving average over {WAVE_PERIOD / 2:.2f} s", fontsize=10)
+    ax_e.set_title(
+        f"(d) |e|: thin seed {seed}; thick mean of {n_seeds} seed(s), "
+        f"centred moving average over {WAVE_PERIOD / 2:.2f} s",
+        fontsize=10,
+    )
     ax_e.set_ylim(bottom=0.0)
     ax_e.grid(True, alpha=0.4)
     if reference_drawn:
         ax_e.legend(loc="upper left", fontsize=8, ncol=2)
     _shade_segments(ax_e)
-    fig.suptitle("Fig. 9: fused sea state (SS1 0-12 s, SS3 12-24 s, SS4 24-36 s), "
-                 "fixed strategies vs multi-strategy fusion", fontsize=12)
+    fig.suptitle(
+        "Fig. 9: fused sea state (SS1 0-12 s, SS3 12-24 s, SS4 24-36 s), fixed strategies vs multi-strategy fusion",
+        fontsize=12,
+    )
     return _save(fig, Path(out) / "fig9_fusion.png")
 
 
@@ -427,8 +487,7 @@ def all_figures(records: Sequence[RunRecord], out_dir: Path) -> list[Path]:
     """Every figure (Fig. 7, 8 (2x2 first, then a-d), 9) into `out_dir`; returns their paths."""
     records = list(records)
     out_dir = Path(out_dir)
-    return [fig7_wave_heights(records, out_dir), *fig8_step_responses(records, out_dir),
-            fig9_fusion(records, out_dir)]
+    return [fig7_wave_heights(records, out_dir), *fig8_step_responses(records, out_dir), fig9_fusion(records, out_dir)]
 
 
 __all__ = ["all_figures", "fig7_wave_heights", "fig8_step_responses", "fig9_fusion"]

@@ -174,8 +174,10 @@ def verdict_text(verdict: Verdict | None) -> str:
 
 
 def _intro(runs: Sequence[ManoeuvreRun], manoeuvres: Sequence[Manoeuvre]) -> list[str]:
-    windows = [f"{m.title}: {_window_text(m.steady_start)} told, {_window_text(m.steady_start_unknown)} unknown"
-               for m in manoeuvres]
+    windows = [
+        f"{m.title}: {_window_text(m.steady_start)} told, {_window_text(m.steady_start_unknown)} unknown"
+        for m in manoeuvres
+    ]
     codes = sorted({r.case.code for r in runs if r.case.manoeuvre.sea_change is None})
     changes = [_code_label(m, c) for m in manoeuvres if m.sea_change is not None for c in _codes(runs, m)]
     fixed_sea = f"at sea-state codes {_codes_text(codes)}" if codes else ""
@@ -208,8 +210,18 @@ def _intro(runs: Sequence[ManoeuvreRun], manoeuvres: Sequence[Manoeuvre]) -> lis
     ]
 
 
-_HEADER = ("code", "code to controller", "scheduled", "fusion peak |e|", "fusion |mean e| (worst seed)",
-           "fusion RMSE", "switches per seed", *(f"{s} peak / RMSE" for s in strategies.FIXED), "fusion / scheduled", "verdict")
+_HEADER = (
+    "code",
+    "code to controller",
+    "scheduled",
+    "fusion peak |e|",
+    "fusion |mean e| (worst seed)",
+    "fusion RMSE",
+    "switches per seed",
+    *(f"{s} peak / RMSE" for s in strategies.FIXED),
+    "fusion / scheduled",
+    "verdict",
+)
 
 
 def _fixed_cell(groups: Mapping[GroupKey, list[ManoeuvreRun]], key: GroupKey, told: bool) -> str:
@@ -220,8 +232,14 @@ def _fixed_cell(groups: Mapping[GroupKey, list[ManoeuvreRun]], key: GroupKey, to
     return f"{fmt_deg(_seed_mean([x.peak for x in w]))} / {fmt_deg(_seed_mean([x.rmse for x in w]))}"
 
 
-def _row(groups: Mapping[GroupKey, list[ManoeuvreRun]], verdicts: Mapping[GroupKey, Verdict],
-         schedule: Mapping[int, int], manoeuvre: Manoeuvre, code: int, told: bool) -> list[str]:
+def _row(
+    groups: Mapping[GroupKey, list[ManoeuvreRun]],
+    verdicts: Mapping[GroupKey, Verdict],
+    schedule: Mapping[int, int],
+    manoeuvre: Manoeuvre,
+    code: int,
+    told: bool,
+) -> list[str]:
     key = (manoeuvre.name, code, "fusion", told)
     fused = groups.get(key, [])
     final = manoeuvre.sea_change[1] if manoeuvre.sea_change else code
@@ -229,11 +247,16 @@ def _row(groups: Mapping[GroupKey, list[ManoeuvreRun]], verdicts: Mapping[GroupK
     w = [r.window(told) for r in fused]
     verdict = verdicts.get(key)
     return [
-        _code_label(manoeuvre, code), "told" if told else "unknown", scheduled,
-        fmt_deg(_seed_mean([x.peak for x in w])), fmt_deg(max((abs(x.mean) for x in w), default=math.nan)),
-        fmt_deg(_seed_mean([x.rmse for x in w])), fmt_range([len(r.switches) for r in fused]),
+        _code_label(manoeuvre, code),
+        "told" if told else "unknown",
+        scheduled,
+        fmt_deg(_seed_mean([x.peak for x in w])),
+        fmt_deg(max((abs(x.mean) for x in w), default=math.nan)),
+        fmt_deg(_seed_mean([x.rmse for x in w])),
+        fmt_range([len(r.switches) for r in fused]),
         *(_fixed_cell(groups, (manoeuvre.name, code, s, True), told) for s in strategies.FIXED),
-        fmt_ratio(verdict.ratio_to_scheduled if verdict else None), verdict_text(verdict),
+        fmt_ratio(verdict.ratio_to_scheduled if verdict else None),
+        verdict_text(verdict),
     ]
 
 
@@ -244,28 +267,38 @@ def _table(rows: Sequence[Sequence[str]]) -> list[str]:
     return [line(_HEADER), "|" + "|".join("---" for _ in _HEADER) + "|", *(line(r) for r in rows)]
 
 
-def manoeuvre_table(groups: Mapping[GroupKey, list[ManoeuvreRun]], verdicts: Mapping[GroupKey, Verdict],
-                    schedule: Mapping[int, int], manoeuvre: Manoeuvre) -> list[str]:
+def manoeuvre_table(
+    groups: Mapping[GroupKey, list[ManoeuvreRun]],
+    verdicts: Mapping[GroupKey, Verdict],
+    schedule: Mapping[int, int],
+    manoeuvre: Manoeuvre,
+) -> list[str]:
     """The Markdown lines of one manoeuvre's table (heading, windows, table);
     `groups` from :func:`~auvsim.manoeuvres.group`, `verdicts` by case key."""
     codes = sorted({code for name, code, _, _ in groups if name == manoeuvre.name})
     rows = [_row(groups, verdicts, schedule, manoeuvre, code, told) for code in codes for told in (True, False)]
-    windows = (f"steady window {_window_text(manoeuvre.steady_start)} (told), "
-               f"{_window_text(manoeuvre.steady_start_unknown)} (unknown)")
+    windows = (
+        f"steady window {_window_text(manoeuvre.steady_start)} (told), "
+        f"{_window_text(manoeuvre.steady_start_unknown)} (unknown)"
+    )
     return [f"### {manoeuvre.title}", "", f"{windows}.", "", *_table(rows)]
 
 
 def _summary(verdicts: Mapping[GroupKey, Verdict], manoeuvres: Sequence[Manoeuvre]) -> list[str]:
     """How many fusion cases meet every criterion, and the failures of the others."""
     rank = {m.name: i for i, m in enumerate(manoeuvres)}
-    ordered = sorted(verdicts.values(), key=lambda v: (rank.get(v.case.manoeuvre.name, len(rank)), v.case.code,
-                                                       not v.case.told))
+    ordered = sorted(
+        verdicts.values(), key=lambda v: (rank.get(v.case.manoeuvre.name, len(rank)), v.case.code, not v.case.told)
+    )
     failing = [v for v in ordered if v.failures]
     lines = [f"{len(ordered) - len(failing)} of {len(ordered)} fusion cases meet every criterion."]
     if failing:
         lines += ["", "Cases that do not:", ""]
-        lines += [f"- {v.case.manoeuvre.title}, code {_code_label(v.case.manoeuvre, v.case.code)}, "
-                  f"{'told' if v.case.told else 'unknown'}: {verdict_text(v)}" for v in failing]
+        lines += [
+            f"- {v.case.manoeuvre.title}, code {_code_label(v.case.manoeuvre, v.case.code)}, "
+            f"{'told' if v.case.told else 'unknown'}: {verdict_text(v)}"
+            for v in failing
+        ]
     return lines
 
 
@@ -330,8 +363,9 @@ def _reference(run: ManoeuvreRun, offset: float) -> np.ndarray:
     return _heading(run, offset) + angles.ssa_deg(run.trace_reference_deg - run.trace_heading_deg)
 
 
-def _mean_trace(runs: Sequence[ManoeuvreRun],
-                signal: Callable[[ManoeuvreRun], np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+def _mean_trace(
+    runs: Sequence[ManoeuvreRun], signal: Callable[[ManoeuvreRun], np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
     """Time and seed mean of ``signal(run)`` (runs truncated to the shortest)."""
     n = min(len(r.trace_time) for r in runs)
     return runs[0].trace_time[:n], np.mean(np.vstack([signal(r)[:n] for r in runs]), axis=0)
@@ -351,8 +385,10 @@ _CURVES: tuple[tuple[str, str, bool, str, float, float, float], ...] = (
 
 
 def _shade_windows(ax: Axes, manoeuvre: Manoeuvre) -> None:
-    for start, (color, hatch) in ((manoeuvre.steady_start, TOLD_WINDOW_STYLE),
-                                  (manoeuvre.steady_start_unknown, UNKNOWN_WINDOW_STYLE)):
+    for start, (color, hatch) in (
+        (manoeuvre.steady_start, TOLD_WINDOW_STYLE),
+        (manoeuvre.steady_start_unknown, UNKNOWN_WINDOW_STYLE),
+    ):
         if hatch:
             ax.axvspan(start, start + STEADY_LENGTH, facecolor="none", edgecolor=color, hatch=hatch, alpha=0.25, lw=0)
         else:
@@ -361,8 +397,9 @@ def _shade_windows(ax: Axes, manoeuvre: Manoeuvre) -> None:
         ax.axvline(manoeuvre.sea_change[0], color="k", lw=0.9, ls=":")
 
 
-def _plot_headings(ax: Axes, zoom: Axes, groups: Mapping[GroupKey, list[ManoeuvreRun]],
-                   manoeuvre: Manoeuvre, code: int) -> None:
+def _plot_headings(
+    ax: Axes, zoom: Axes, groups: Mapping[GroupKey, list[ManoeuvreRun]], manoeuvre: Manoeuvre, code: int
+) -> None:
     offset = _display_offset(manoeuvre)
     zoom_values: list[np.ndarray] = []
     zoom_from = max(0.0, manoeuvre.steady_start - ZOOM_LEAD)
@@ -390,15 +427,23 @@ def _plot_headings(ax: Axes, zoom: Axes, groups: Mapping[GroupKey, list[Manoeuvr
     ax.set_xlim(0.0, manoeuvre.stop_time)
 
 
-def _plot_active(ax: Axes, groups: Mapping[GroupKey, list[ManoeuvreRun]], manoeuvre: Manoeuvre, code: int,
-                 seed: int) -> None:
+def _plot_active(
+    ax: Axes, groups: Mapping[GroupKey, list[ManoeuvreRun]], manoeuvre: Manoeuvre, code: int, seed: int
+) -> None:
     """The fusion's active strategy of `seed` (else its first seed), code told and unknown."""
     for told, ls, lw in ((True, "-", 2.6), (False, "--", 1.5)):
         runs = groups.get((manoeuvre.name, code, "fusion", told), [])
         if runs:
             run = next((r for r in runs if r.seed == seed), runs[0])
-            ax.step(run.trace_time, run.trace_active, where="post", color=COLORS["fusion"], ls=ls, lw=lw,
-                    alpha=0.45 if told else 1.0)
+            ax.step(
+                run.trace_time,
+                run.trace_active,
+                where="post",
+                color=COLORS["fusion"],
+                ls=ls,
+                lw=lw,
+                alpha=0.45 if told else 1.0,
+            )
     ax.set_yticks([strategies.CODES[s] for s in strategies.FIXED], list(strategies.FIXED))
     ax.set_ylim(0.5, 3.5)
     ax.set_xlim(0.0, manoeuvre.stop_time)
@@ -410,8 +455,9 @@ def _panel_title(manoeuvre: Manoeuvre, code: int) -> str:
     return f"{manoeuvre.title}, sea-state code {code}"
 
 
-def _plot_panel(sub: SubFigure, groups: Mapping[GroupKey, list[ManoeuvreRun]], manoeuvre: Manoeuvre,
-                code: int, seed: int) -> None:
+def _plot_panel(
+    sub: SubFigure, groups: Mapping[GroupKey, list[ManoeuvreRun]], manoeuvre: Manoeuvre, code: int, seed: int
+) -> None:
     """Heading and active strategy of one manoeuvre at one code on a common
     time axis, then the error zoom on its own."""
     ax, active, zoom = sub.subplots(3, 1, height_ratios=(2.2, 0.8, 1.3))
@@ -422,8 +468,9 @@ def _plot_panel(sub: SubFigure, groups: Mapping[GroupKey, list[ManoeuvreRun]], m
     ax.set_ylabel("heading change [deg]" if relative else "heading [deg]")
     ax.set_title(_panel_title(manoeuvre, code), fontsize=10)
     zoom.set_ylabel("e [deg]")
-    zoom.set_title("zoom from 10 s before the told window: heading error e = ssa(reference - heading), "
-                   "seed means", fontsize=8.5)
+    zoom.set_title(
+        "zoom from 10 s before the told window: heading error e = ssa(reference - heading), seed means", fontsize=8.5
+    )
     zoom.set_xlabel("time [s]")
     active.set_ylabel(f"active (seed {seed})", fontsize=8.5)
     active.set_title(f"fusion's active strategy, seed {seed}", fontsize=8.5)
@@ -435,12 +482,21 @@ def _plot_panel(sub: SubFigure, groups: Mapping[GroupKey, list[ManoeuvreRun]], m
 
 
 def _legend_handles(sea_change: bool) -> list:
-    handles: list = [Line2D([], [], color=COLORS[s], ls=ls, lw=min(lw, 2.4), alpha=alpha, label=label)
-                     for label, s, _, ls, lw, alpha, _z in _CURVES]
-    handles += [Line2D([], [], color="k", ls=":", lw=1.3, label="reference"),
-                Patch(color=TOLD_WINDOW_STYLE[0], alpha=0.3, lw=0, label="steady window (told)"),
-                Patch(facecolor="none", edgecolor=UNKNOWN_WINDOW_STYLE[0], hatch=UNKNOWN_WINDOW_STYLE[1], alpha=0.5,
-                      label="steady window (unknown)")]
+    handles: list = [
+        Line2D([], [], color=COLORS[s], ls=ls, lw=min(lw, 2.4), alpha=alpha, label=label)
+        for label, s, _, ls, lw, alpha, _z in _CURVES
+    ]
+    handles += [
+        Line2D([], [], color="k", ls=":", lw=1.3, label="reference"),
+        Patch(color=TOLD_WINDOW_STYLE[0], alpha=0.3, lw=0, label="steady window (told)"),
+        Patch(
+            facecolor="none",
+            edgecolor=UNKNOWN_WINDOW_STYLE[0],
+            hatch=UNKNOWN_WINDOW_STYLE[1],
+            alpha=0.5,
+            label="steady window (unknown)",
+        ),
+    ]
     if sea_change:
         handles.append(Line2D([], [], color="k", ls=":", lw=0.9, label="sea-state change"))
     return handles
@@ -457,13 +513,17 @@ def plot_family(runs: Sequence[ManoeuvreRun], family: str, manoeuvres: Sequence[
     seed = min(r.seed for r in runs)
     for sub, m in zip(subs, manoeuvres):
         _plot_panel(sub, groups, m, _panel_code(runs, m), seed)
-    for sub in subs[len(manoeuvres):]:
+    for sub in subs[len(manoeuvres) :]:
         sub.set_visible(False)
     n_seeds = max((len(v) for v in groups.values()), default=0)
-    fig.suptitle(f"Manoeuvres, {family}: heading and error as seed means of {n_seeds} seed(s), "
-                 f"fusion's active strategy of seed {seed}", fontsize=12)
-    fig.legend(handles=_legend_handles(any(m.sea_change for m in manoeuvres)), loc="outside lower center",
-               ncol=5, fontsize=9)
+    fig.suptitle(
+        f"Manoeuvres, {family}: heading and error as seed means of {n_seeds} seed(s), "
+        f"fusion's active strategy of seed {seed}",
+        fontsize=12,
+    )
+    fig.legend(
+        handles=_legend_handles(any(m.sea_change for m in manoeuvres)), loc="outside lower center", ncol=5, fontsize=9
+    )
     return _save(fig, Path(out_dir) / f"manoeuvres_{_slug(family)}.png")
 
 
@@ -480,5 +540,12 @@ def plot_manoeuvres(runs: Sequence[ManoeuvreRun], out_dir: Path) -> list[Path]:
     return [plot_family(runs, family, members, Path(out_dir)) for family, members in families.items()]
 
 
-__all__ = ["fmt_deg", "format_manoeuvre_section", "manoeuvre_table", "ordered_manoeuvres", "plot_family",
-           "plot_manoeuvres", "verdict_text"]
+__all__ = [
+    "fmt_deg",
+    "format_manoeuvre_section",
+    "manoeuvre_table",
+    "ordered_manoeuvres",
+    "plot_family",
+    "plot_manoeuvres",
+    "verdict_text",
+]

@@ -59,8 +59,9 @@ FIRST_ESTIMATE: float = 25.0
 EARLIEST_STEADY_START: float = 30.0
 #: Steady-window start with the code unknown, after the last reference change:
 #: 40 s until the vehicle holds the heading, the first estimate, 40 s for
-#: the switch and the scheduled law to settle after it (PID, taking over at
-#: sea state 0 after a 170 deg step, needs about 35 s to reach its noise floor).
+#: the switch and the scheduled law to settle after it (the slowest to settle
+#: is PID taking over at sea state 0 after a 170 deg step; docs/controller.md,
+#: "What the manoeuvre matrix shows").
 UNKNOWN_WINDOW_DELAY: float = 40.0 + FIRST_ESTIMATE + 40.0
 #: Length of every steady window, s.
 STEADY_LENGTH: float = 30.0
@@ -111,8 +112,7 @@ class Manoeuvre:
         return self.changes[-1][0]
 
     def reference(self) -> PiecewiseReference:
-        return PiecewiseReference(tuple(t for t, _ in self.changes),
-                                  tuple(math.radians(h) for _, h in self.changes))
+        return PiecewiseReference(tuple(t for t, _ in self.changes), tuple(math.radians(h) for _, h in self.changes))
 
 
 def _steady_start(largest_leg_deg: float, last_change: float, adrc_acceleration: float = 0.27) -> float:
@@ -123,24 +123,40 @@ def _steady_start(largest_leg_deg: float, last_change: float, adrc_acceleration:
 
 
 def _step(step_deg: float) -> Manoeuvre:
-    return Manoeuvre(f"step{step_deg:g}", "steps", f"{step_deg:g} deg step", 0.0, ((0.0, step_deg),),
-                     _steady_start(step_deg, 0.0))
+    return Manoeuvre(
+        f"step{step_deg:g}", "steps", f"{step_deg:g} deg step", 0.0, ((0.0, step_deg),), _steady_start(step_deg, 0.0)
+    )
 
 
 #: The matrix's manoeuvres by name (fixed sea) and the sea-state changes in a turn.
-MANOEUVRES: dict[str, Manoeuvre] = {m.name: m for m in (
-    _step(8.0), _step(30.0), _step(90.0), _step(170.0),
-    Manoeuvre("north", "turn through north", "turn 350 -> 10 deg", 350.0, ((0.0, 10.0),), _steady_start(20.0, 0.0)),
-    Manoeuvre("zigzag", "zig-zag", "20/20 deg zig-zag", 0.0, ((0.0, 20.0), (25.0, -20.0)), _steady_start(40.0, 25.0)),
-)}
+MANOEUVRES: dict[str, Manoeuvre] = {
+    m.name: m
+    for m in (
+        _step(8.0),
+        _step(30.0),
+        _step(90.0),
+        _step(170.0),
+        Manoeuvre("north", "turn through north", "turn 350 -> 10 deg", 350.0, ((0.0, 10.0),), _steady_start(20.0, 0.0)),
+        Manoeuvre(
+            "zigzag", "zig-zag", "20/20 deg zig-zag", 0.0, ((0.0, 20.0), (25.0, -20.0)), _steady_start(40.0, 25.0)
+        ),
+    )
+}
 #: 90 deg turn with the sea changing 10 s into it (code before -> after).
 SEA_CHANGES: tuple[tuple[int, int], ...] = ((1, 4), (4, 1))
 SEA_CHANGE_TIME: float = 10.0
 
 
 def sea_change_manoeuvre(after: int) -> Manoeuvre:
-    return Manoeuvre(f"sea_change_to_{after}", "sea-state change in a turn", f"90 deg turn, sea -> {after} at 10 s",
-                     0.0, ((0.0, 90.0),), _steady_start(90.0, 0.0), (SEA_CHANGE_TIME, after))
+    return Manoeuvre(
+        f"sea_change_to_{after}",
+        "sea-state change in a turn",
+        f"90 deg turn, sea -> {after} at 10 s",
+        0.0,
+        ((0.0, 90.0),),
+        _steady_start(90.0, 0.0),
+        (SEA_CHANGE_TIME, after),
+    )
 
 
 @dataclass(frozen=True)
@@ -175,8 +191,11 @@ class MatrixCase:
         return f"{self.manoeuvre.name}/SS{self.code}/{self.strategy}{knows}"
 
 
-def matrix_cases(manoeuvres: Iterable[Manoeuvre] | None = None, codes: Iterable[int] = CODES,
-                 sea_changes: Iterable[tuple[int, int]] = SEA_CHANGES) -> list[MatrixCase]:
+def matrix_cases(
+    manoeuvres: Iterable[Manoeuvre] | None = None,
+    codes: Iterable[int] = CODES,
+    sea_changes: Iterable[tuple[int, int]] = SEA_CHANGES,
+) -> list[MatrixCase]:
     """Every case: each manoeuvre at each code for the fixed laws (told) and the
     fusion (told and unknown), then the sea-state changes in a turn."""
     chosen = list(MANOEUVRES.values()) if manoeuvres is None else list(manoeuvres)
@@ -197,9 +216,14 @@ def experiment(case: MatrixCase, seed: int) -> Experiment:
     if m.sea_change is not None:
         schedule += (m.sea_change,)
     return Experiment(
-        stop_time=case.stop_time, reference=m.reference(), sea_state=schedule,
-        plant_parameters={"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()},
-                          "initial_heading": math.radians(m.initial_heading_deg) % (2.0 * math.pi)},
+        stop_time=case.stop_time,
+        reference=m.reference(),
+        sea_state=schedule,
+        plant_parameters={
+            "seed": seed,
+            **{name: value for name, (value, _) in CALIBRATION.items()},
+            "initial_heading": math.radians(m.initial_heading_deg) % (2.0 * math.pi),
+        },
         controller_parameters={"strategy": strategies.CODES[case.strategy]},
         controller_knows_sea_state=case.told,
     )
@@ -223,8 +247,9 @@ class WindowFigures:
 
     @staticmethod
     def of(error_deg: np.ndarray) -> "WindowFigures":
-        return WindowFigures(float(np.max(np.abs(error_deg))), float(np.mean(error_deg)),
-                             float(np.sqrt(np.mean(error_deg * error_deg))))
+        return WindowFigures(
+            float(np.max(np.abs(error_deg))), float(np.mean(error_deg)), float(np.sqrt(np.mean(error_deg * error_deg)))
+        )
 
 
 @dataclass(frozen=True)
@@ -268,8 +293,14 @@ def _switches(time: np.ndarray, active: np.ndarray, rudder_deg: np.ndarray) -> t
     out = []
     for k in np.flatnonzero(active[1:] != active[:-1]) + 1:
         before = (time[1:] >= time[k] - 1.0 - 1e-9) & (time[1:] < time[k] - 1e-9)
-        out.append(Switch(float(time[k]), int(active[k]), float(change[k - 1]),
-                          float(change[before].max()) if np.any(before) else math.nan))
+        out.append(
+            Switch(
+                float(time[k]),
+                int(active[k]),
+                float(change[k - 1]),
+                float(change[before].max()) if np.any(before) else math.nan,
+            )
+        )
     return tuple(out)
 
 
@@ -286,10 +317,16 @@ def keep(case: MatrixCase, seed: int, result: CoSimResult) -> ManoeuvreRun:
     heading = np.degrees(np.unwrap(result.heading[d]))
     reference = np.degrees(np.unwrap(result.reference[d]))
     return ManoeuvreRun(
-        case=case, seed=seed, told_window=WindowFigures.of(error[told]),
-        unknown_window=WindowFigures.of(error[unknown]) if np.any(unknown) else None, switches=_switches(result.time, active, rudder),
-        final_strategy=int(active[-1]), trace_time=result.time[d].copy(), trace_heading_deg=heading,
-        trace_reference_deg=reference, trace_active=active[d],
+        case=case,
+        seed=seed,
+        told_window=WindowFigures.of(error[told]),
+        unknown_window=WindowFigures.of(error[unknown]) if np.any(unknown) else None,
+        switches=_switches(result.time, active, rudder),
+        final_strategy=int(active[-1]),
+        trace_time=result.time[d].copy(),
+        trace_heading_deg=heading,
+        trace_reference_deg=reference,
+        trace_active=active[d],
     )
 
 
@@ -313,8 +350,14 @@ class CellSummary:
 def summarise(runs: Sequence[ManoeuvreRun], told: bool = True) -> CellSummary:
     """Seed statistics over the window with the code `told` (or unknown)."""
     w = [r.window(told) for r in runs]
-    return CellSummary(runs[0].case, float(np.mean([x.peak for x in w])), float(max(abs(x.mean) for x in w)),
-                       float(np.mean([x.rmse for x in w])), tuple(len(r.switches) for r in runs), len(runs))
+    return CellSummary(
+        runs[0].case,
+        float(np.mean([x.peak for x in w])),
+        float(max(abs(x.mean) for x in w)),
+        float(np.mean([x.rmse for x in w])),
+        tuple(len(r.switches) for r in runs),
+        len(runs),
+    )
 
 
 def group(runs: Iterable[ManoeuvreRun]) -> dict[tuple[str, int, str, bool], list[ManoeuvreRun]]:
@@ -362,8 +405,9 @@ class Verdict:
         return out
 
 
-def criteria(groups: Mapping[tuple[str, int, str, bool], list[ManoeuvreRun]],
-             schedule: Mapping[int, int]) -> list[Verdict]:
+def criteria(
+    groups: Mapping[tuple[str, int, str, bool], list[ManoeuvreRun]], schedule: Mapping[int, int]
+) -> list[Verdict]:
     """The criteria of every fusion case in `groups` (needs the fixed laws'
     runs of the same manoeuvre, code and seeds). `schedule`: strategy code per
     sea-state code, as the controller FMU declares it."""
@@ -378,21 +422,46 @@ def criteria(groups: Mapping[tuple[str, int, str, bool], list[ManoeuvreRun]],
         by_seed = {r.seed: r.window(told) for r in reference}
         offset = max(abs(r.steady.mean) / max(0.05, 0.1 * by_seed[r.seed].peak) for r in fused)
         dwell = [b.time - a.time for r in fused for a, b in zip(r.switches, r.switches[1:])]
-        jumps = [s.rudder_jump_deg / s.largest_change_before_deg if s.largest_change_before_deg > 0 else
-                 (0.0 if s.rudder_jump_deg == 0 else math.inf) for r in fused for s in r.switches]
+        jumps = [
+            s.rudder_jump_deg / s.largest_change_before_deg
+            if s.largest_change_before_deg > 0
+            else (0.0 if s.rudder_jump_deg == 0 else math.inf)
+            for r in fused
+            for s in r.switches
+        ]
         peak = np.mean([r.steady.peak for r in fused])
-        verdicts.append(Verdict(
-            case=case, scheduled=scheduled,
-            ratio_to_scheduled=float(peak / np.mean([r.window(told).peak for r in reference])),
-            ratio_to_pid=float(peak / np.mean([r.window(told).peak for r in pid])), worst_offset_margin=float(offset),
-            late_switches=max(len(r.late_switches) for r in fused), min_dwell=min(dwell, default=math.inf),
-            worst_jump_ratio=max(jumps, default=0.0),
-        ))
+        verdicts.append(
+            Verdict(
+                case=case,
+                scheduled=scheduled,
+                ratio_to_scheduled=float(peak / np.mean([r.window(told).peak for r in reference])),
+                ratio_to_pid=float(peak / np.mean([r.window(told).peak for r in pid])),
+                worst_offset_margin=float(offset),
+                late_switches=max(len(r.late_switches) for r in fused),
+                min_dwell=min(dwell, default=math.inf),
+                worst_jump_ratio=max(jumps, default=0.0),
+            )
+        )
     return verdicts
 
 
 __all__ = [
-    "CODES", "FIRST_ESTIMATE", "MANOEUVRES", "PEAK_RATIO", "SEA_CHANGES", "CellSummary", "Manoeuvre",
-    "ManoeuvreRun", "MatrixCase", "Verdict", "WindowFigures", "criteria", "experiment", "group", "keep",
-    "matrix_cases", "sea_change_manoeuvre", "summarise",
+    "CODES",
+    "FIRST_ESTIMATE",
+    "MANOEUVRES",
+    "PEAK_RATIO",
+    "SEA_CHANGES",
+    "CellSummary",
+    "Manoeuvre",
+    "ManoeuvreRun",
+    "MatrixCase",
+    "Verdict",
+    "WindowFigures",
+    "criteria",
+    "experiment",
+    "group",
+    "keep",
+    "matrix_cases",
+    "sea_change_manoeuvre",
+    "summarise",
 ]

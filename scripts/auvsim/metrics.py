@@ -147,9 +147,7 @@ def window_mask(time: ArrayLike, window: tuple[float, float | None]) -> NDArray[
     return mask
 
 
-def steady_state_error(
-    time: ArrayLike, error_deg: ArrayLike, window: tuple[float, float | None]
-) -> SteadyStateError:
+def steady_state_error(time: ArrayLike, error_deg: ArrayLike, window: tuple[float, float | None]) -> SteadyStateError:
     """Steady-state error statistics of ``error_deg`` over ``window = (start, end)``.
 
     Raises:
@@ -314,9 +312,7 @@ def wave_window_samples(time: ArrayLike, wave_period: float = WAVE_PERIOD) -> in
     return int(round(wave_period / h))
 
 
-def low_frequency_heading(
-    time: ArrayLike, headings_deg: ArrayLike, wave_period: float = WAVE_PERIOD
-) -> FloatArray:
+def low_frequency_heading(time: ArrayLike, headings_deg: ArrayLike, wave_period: float = WAVE_PERIOD) -> FloatArray:
     """Seed-mean heading with the wave band removed (Table 5).
 
     Averages ``headings_deg`` (seeds x samples, or one 1-D run) over the seeds,

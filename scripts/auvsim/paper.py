@@ -13,9 +13,18 @@ STEP_CASES: tuple[str, ...] = ("no_disturbance", "ss1", "ss3", "ss4")
 
 #: Table 3: steady-state error (deg).
 STEADY_STATE_ERROR: dict[tuple[str, str], float] = {
-    ("PID", "no_disturbance"): 0.0, ("PID", "ss1"): 0.28, ("PID", "ss3"): 2.23, ("PID", "ss4"): 4.46,
-    ("ADRC", "no_disturbance"): 0.0, ("ADRC", "ss1"): 0.11, ("ADRC", "ss3"): 0.91, ("ADRC", "ss4"): 1.82,
-    ("FOADRC", "no_disturbance"): 0.0, ("FOADRC", "ss1"): 0.098, ("FOADRC", "ss3"): 0.32, ("FOADRC", "ss4"): 0.63,
+    ("PID", "no_disturbance"): 0.0,
+    ("PID", "ss1"): 0.28,
+    ("PID", "ss3"): 2.23,
+    ("PID", "ss4"): 4.46,
+    ("ADRC", "no_disturbance"): 0.0,
+    ("ADRC", "ss1"): 0.11,
+    ("ADRC", "ss3"): 0.91,
+    ("ADRC", "ss4"): 1.82,
+    ("FOADRC", "no_disturbance"): 0.0,
+    ("FOADRC", "ss1"): 0.098,
+    ("FOADRC", "ss3"): 0.32,
+    ("FOADRC", "ss4"): 0.63,
 }
 
 #: Table 4: response time (s), the same at every sea state in the paper.
@@ -23,10 +32,18 @@ RESPONSE_TIME: dict[str, float] = {"PID": 10.0, "ADRC": 10.0, "FOADRC": 6.0}
 
 #: Table 5: overshoot (%).
 OVERSHOOT: dict[tuple[str, str], float] = {
-    ("PID", "no_disturbance"): 0.0, ("ADRC", "no_disturbance"): 0.0, ("FOADRC", "no_disturbance"): 0.6,
-    ("PID", "ss1"): 0.0, ("PID", "ss3"): 1.25, ("PID", "ss4"): 2.8,
-    ("ADRC", "ss1"): 0.0, ("ADRC", "ss3"): 1.0, ("ADRC", "ss4"): 1.0,
-    ("FOADRC", "ss1"): 0.6, ("FOADRC", "ss3"): 0.6, ("FOADRC", "ss4"): 0.63,
+    ("PID", "no_disturbance"): 0.0,
+    ("ADRC", "no_disturbance"): 0.0,
+    ("FOADRC", "no_disturbance"): 0.6,
+    ("PID", "ss1"): 0.0,
+    ("PID", "ss3"): 1.25,
+    ("PID", "ss4"): 2.8,
+    ("ADRC", "ss1"): 0.0,
+    ("ADRC", "ss3"): 1.0,
+    ("ADRC", "ss4"): 1.0,
+    ("FOADRC", "ss1"): 0.6,
+    ("FOADRC", "ss3"): 0.6,
+    ("FOADRC", "ss4"): 0.63,
 }
 
 #: The 8 deg heading step of Section 4.1 (0.28 deg = 3.5 %, 2.23 deg = 27.8 %).

@@ -14,9 +14,7 @@ from .cosim import CoSimResult  # noqa: E402
 from .metrics import relative_heading  # noqa: E402
 
 
-def plot_step_response(
-    result: CoSimResult, path: Path, initial_heading: float, title: str = "Heading step"
-) -> Path:
+def plot_step_response(result: CoSimResult, path: Path, initial_heading: float, title: str = "Heading step") -> Path:
     """Write a two-panel PNG: heading and reference (deg), then rudder angle (deg).
 
     Headings are drawn unwrapped around ``initial_heading`` (rad) so a step

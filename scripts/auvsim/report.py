@@ -45,7 +45,7 @@ FUSED_STRATEGIES: tuple[str, ...] = (*paper.STRATEGIES, "fusion")
 #: Caption of each known figure file (by stem); others are captioned by their stem.
 FIGURE_CAPTIONS: dict[str, str] = {
     "fig7_wave_height": "Fig. 7 (in spirit): wave elevation and significant wave height per sea state, "
-                        "and the fused run's sea-state schedule",
+    "and the fused run's sea-state schedule",
     "fig8_step_responses": "Fig. 8 (a-d): 8 deg heading step, PID / ADRC / FOADRC, four cases",
     "fig8a_no_disturbance": "Fig. 8 (a): no disturbance",
     "fig8b_ss1": "Fig. 8 (b): sea state 1",
@@ -169,6 +169,7 @@ def format_table3(tables: PaperTables) -> str:
     (mean ± std over seeds, deg), the paper's value and the ratio ours / paper
     (a dash when the paper reports 0).
     """
+
     def cells(st: str, sc: str) -> list[str]:
         cell = tables.table3.get((st, sc))
         if cell is None:
@@ -177,13 +178,17 @@ def format_table3(tables: PaperTables) -> str:
 
     header, rows = _versus_paper(tables.table3, "", cells)
     n = _seed_count(c.peak for c in tables.table3.values())
-    return "\n".join([
-        "## Table 3: steady-state error (deg)", "",
-        f"Peak |e| over the steady window {STEADY_START:g}-{STEP_DURATION:g} s; ours is mean ± std "
-        f"over {n} seeds (the disturbance-free runs are deterministic: every seed gives the same value), "
-        "ratio = ours (mean) / paper.", "",
-        _table(header, rows) if rows else "(no step runs)",
-    ])
+    return "\n".join(
+        [
+            "## Table 3: steady-state error (deg)",
+            "",
+            f"Peak |e| over the steady window {STEADY_START:g}-{STEP_DURATION:g} s; ours is mean ± std "
+            f"over {n} seeds (the disturbance-free runs are deterministic: every seed gives the same value), "
+            "ratio = ours (mean) / paper.",
+            "",
+            _table(header, rows) if rows else "(no step runs)",
+        ]
+    )
 
 
 def format_steady_statistics(tables: PaperTables) -> str:
@@ -193,8 +198,12 @@ def format_steady_statistics(tables: PaperTables) -> str:
     header = ["Strategy", "Statistic", *[CASE_NAMES.get(sc, sc) for sc in scenarios]]
     rows = []
     for st in shown:
-        for label, pick in (("peak |e| min-max over seeds", None), ("mean |e|", "mean_abs"),
-                            ("|mean e|", "abs_mean"), ("RMS e", "rms")):
+        for label, pick in (
+            ("peak |e| min-max over seeds", None),
+            ("mean |e|", "mean_abs"),
+            ("|mean e|", "abs_mean"),
+            ("RMS e", "rms"),
+        ):
             row = [st, label]
             for sc in scenarios:
                 cell = tables.table3.get((st, sc))
@@ -205,42 +214,64 @@ def format_steady_statistics(tables: PaperTables) -> str:
                 else:
                     row.append(fmt_spread(getattr(cell, pick)))
             rows.append(row)
-    lines = ["## Other steady-state statistics (deg)", "",
-             f"Same window ({STEADY_START:g}-{STEP_DURATION:g} s); mean ± std over seeds.", ""]
+    lines = [
+        "## Other steady-state statistics (deg)",
+        "",
+        f"Same window ({STEADY_START:g}-{STEP_DURATION:g} s); mean ± std over seeds.",
+        "",
+    ]
     lines.append(_table(header, rows) if rows else "(no step runs)")
     return "\n".join(lines)
 
 
 def format_table4(tables: PaperTables) -> str:
     """Table 4: 95 % response time on the disturbance-free run (s), ours vs the paper."""
-    rows = [[st, fmt_fixed(tables.table4[st]), fmt_fixed(paper.RESPONSE_TIME.get(st)),
-             fmt_ratio(tables.table4[st], paper.RESPONSE_TIME.get(st))]
-            for st in _strategies(tables.table4)]
-    return "\n".join([
-        "## Table 4: response time (s)", "",
-        "Time from the step until the heading first reaches 95 % of the 8 deg step, disturbance-free "
-        "run (the paper reports the same value at every sea state).", "",
-        _table(["Strategy", "ours (s)", "paper (s)", "ratio"], rows) if rows else "(no disturbance-free runs)",
-    ])
+    rows = [
+        [
+            st,
+            fmt_fixed(tables.table4[st]),
+            fmt_fixed(paper.RESPONSE_TIME.get(st)),
+            fmt_ratio(tables.table4[st], paper.RESPONSE_TIME.get(st)),
+        ]
+        for st in _strategies(tables.table4)
+    ]
+    return "\n".join(
+        [
+            "## Table 4: response time (s)",
+            "",
+            "Time from the step until the heading first reaches 95 % of the 8 deg step, disturbance-free "
+            "run (the paper reports the same value at every sea state).",
+            "",
+            _table(["Strategy", "ours (s)", "paper (s)", "ratio"], rows) if rows else "(no disturbance-free runs)",
+        ]
+    )
 
 
 def format_table5(tables: PaperTables) -> str:
     """Table 5: overshoot (%), ours vs the paper; ratio only where the paper's value is > 0."""
+
     def cells(st: str, sc: str) -> list[str]:
         ours, published = tables.table5.get((st, sc)), paper.OVERSHOOT.get((st, sc))
-        return [fmt_fixed(ours) if ours is not None else DASH,
-                fmt_fixed(published) if published is not None else DASH, fmt_ratio(ours, published)]
+        return [
+            fmt_fixed(ours) if ours is not None else DASH,
+            fmt_fixed(published) if published is not None else DASH,
+            fmt_ratio(ours, published),
+        ]
 
     header, rows = _versus_paper(tables.table5, " (%)", cells)
-    return "\n".join([
-        "## Table 5: overshoot (%)", "",
-        "max(0, max psi - psi_final) / step of the seed-mean heading, over the whole run; under waves with "
-        "the wave band removed first (centred moving average over one wave period), so the residual wave "
-        "motion of the seed mean, which falls as 1 / sqrt(seeds), counts as well; the disturbance-free "
-        "column is not filtered. Paper values from auvsim.paper.OVERSHOOT (a dash where it holds none); "
-        "no ratio where the paper's value is 0.", "",
-        _table(header, rows) if rows else "(no step runs)",
-    ])
+    return "\n".join(
+        [
+            "## Table 5: overshoot (%)",
+            "",
+            "max(0, max psi - psi_final) / step of the seed-mean heading, over the whole run; under waves with "
+            "the wave band removed first (centred moving average over one wave period), so the residual wave "
+            "motion of the seed mean, which falls as 1 / sqrt(seeds), counts as well; the disturbance-free "
+            "column is not filtered. Paper values from auvsim.paper.OVERSHOOT (a dash where it holds none); "
+            "no ratio where the paper's value is 0.",
+            "",
+            _table(header, rows) if rows else "(no step runs)",
+        ]
+    )
 
 
 def _segment_label(start: float, end: float, code: int) -> str:
@@ -261,8 +292,9 @@ def _strategy_sequences(row: FusedRow) -> str:
     counts = Counter(row.strategy_sequences)
     total = len(row.strategy_sequences)
     names = {code: name for name, code in strategies.CODES.items()}
-    return ", ".join(" -> ".join(names.get(v, str(v)) for v in seq) + f" in {n}/{total} runs"
-                     for seq, n in counts.most_common())
+    return ", ".join(
+        " -> ".join(names.get(v, str(v)) for v in seq) + f" in {n}/{total} runs" for seq, n in counts.most_common()
+    )
 
 
 def _switch_times(row: FusedRow) -> str:
@@ -291,26 +323,36 @@ def format_fused(tables: PaperTables) -> str:
     rows = []
     for st in _strategies(tables.fused):
         row = tables.fused[st]
-        rows.append([st, *[fmt_spread(s) for s in row.segment_peak[: len(segments)]],
-                     fmt_spread(row.rmse)])
-    lines = ["## Fig. 9: fused sea state (SS1 0-12 s, SS3 12-24 s, SS4 24-36 s)", "",
-             f"Steady error per segment: peak |e| from {paper.SEGMENT_SETTLE:g} s after the sea state "
-             "changes to the end of the segment; RMSE of e over the whole run; deg, mean ± std over "
-             f"{_seed_count(r.rmse for r in tables.fused.values())} seeds.", ""]
+        rows.append([st, *[fmt_spread(s) for s in row.segment_peak[: len(segments)]], fmt_spread(row.rmse)])
+    lines = [
+        "## Fig. 9: fused sea state (SS1 0-12 s, SS3 12-24 s, SS4 24-36 s)",
+        "",
+        f"Steady error per segment: peak |e| from {paper.SEGMENT_SETTLE:g} s after the sea state "
+        "changes to the end of the segment; RMSE of e over the whole run; deg, mean ± std over "
+        f"{_seed_count(r.rmse for r in tables.fused.values())} seeds.",
+        "",
+    ]
     lines.append(_table(header, rows) if rows else "(no fused runs)")
     fusion = tables.fused.get("fusion")
     if fusion is not None:
         jump = fmt_fixed(fusion.largest_jump_ratio) if fusion.switch_counts else DASH
         dwell = f"{fusion.min_dwell:.2f} s" if _finite(fusion.min_dwell) else DASH
-        lines += ["", "Switching of the fusion strategy (paper: PID -> ADRC after 12 s, ADRC -> FOADRC "
-                  "after 24 s, no chattering):", "",
-                  _table(["Quantity", "Value"], [
-                      ["switches per run", _switch_counts(fusion)],
-                      ["active strategies", _strategy_sequences(fusion)],
-                      ["switch times", _switch_times(fusion)],
-                      ["minimum dwell (all runs)", dwell],
-                      ["largest rudder jump at a switch / largest step-to-step change within 1 s", jump],
-                  ])]
+        lines += [
+            "",
+            "Switching of the fusion strategy (paper: PID -> ADRC after 12 s, ADRC -> FOADRC "
+            "after 24 s, no chattering):",
+            "",
+            _table(
+                ["Quantity", "Value"],
+                [
+                    ["switches per run", _switch_counts(fusion)],
+                    ["active strategies", _strategy_sequences(fusion)],
+                    ["switch times", _switch_times(fusion)],
+                    ["minimum dwell (all runs)", dwell],
+                    ["largest rudder jump at a switch / largest step-to-step change within 1 s", jump],
+                ],
+            ),
+        ]
     return "\n".join(lines)
 
 
@@ -334,34 +376,68 @@ def format_fused_against_fixed(tables: PaperTables) -> str:
     rows = []
     for i, ((start, end), (_, code)) in enumerate(zip(paper.FUSED_SEGMENTS, paper.FUSED_SCHEDULE)):
         scheduled, winner = paper.FUSED_SCHEDULED_STRATEGIES[i], best[i]
-        rows.append([f"SS{code} ({start + paper.SEGMENT_SETTLE:g}-{end:g} s)",
-                     f"{scheduled} {fmt_deg(tables.fused[scheduled].segment_peak[i].mean)}",
-                     f"{winner} {fmt_deg(tables.fused[winner].segment_peak[i].mean)}",
-                     fmt_deg(fusion.segment_peak[i].mean), fmt_fixed(to_scheduled[i]), fmt_fixed(to_best[i])])
+        rows.append(
+            [
+                f"SS{code} ({start + paper.SEGMENT_SETTLE:g}-{end:g} s)",
+                f"{scheduled} {fmt_deg(tables.fused[scheduled].segment_peak[i].mean)}",
+                f"{winner} {fmt_deg(tables.fused[winner].segment_peak[i].mean)}",
+                fmt_deg(fusion.segment_peak[i].mean),
+                fmt_fixed(to_scheduled[i]),
+                fmt_fixed(to_best[i]),
+            ]
+        )
     sse = paper.STEADY_STATE_ERROR
-    lines = ["### Fig. 9: fusion against the fixed strategies", "",
-             "Seed-mean steady error per segment (deg). The sea-state schedule (paper Section 3.4) runs "
-             f"{' / '.join(paper.FUSED_SCHEDULED_STRATEGIES)} at SS1 / SS3 / SS4 because each is good enough there and the "
-             f"simpler ones come first; the best fixed strategy per segment is {' / '.join(best)}. The paper's "
-             f"Table 3 has gaps of the same kind (PID / FOADRC = {sse[('PID', 'ss1')] / sse[('FOADRC', 'ss1')]:.2f} at "
-             f"SS1, ADRC / FOADRC = {sse[('ADRC', 'ss3')] / sse[('FOADRC', 'ss3')]:.2f} at SS3), so a fusion "
-             "that follows the schedule matches the strategy it runs, not the best one.", "",
-             _table(["Segment", "scheduled strategy", "best fixed strategy", "fusion",
-                     "fusion / scheduled", "fusion / best"], rows)]
+    lines = [
+        "### Fig. 9: fusion against the fixed strategies",
+        "",
+        "Seed-mean steady error per segment (deg). The sea-state schedule (paper Section 3.4) runs "
+        f"{' / '.join(paper.FUSED_SCHEDULED_STRATEGIES)} at SS1 / SS3 / SS4 because each is good enough there and the "
+        f"simpler ones come first; the best fixed strategy per segment is {' / '.join(best)}. The paper's "
+        f"Table 3 has gaps of the same kind (PID / FOADRC = {sse[('PID', 'ss1')] / sse[('FOADRC', 'ss1')]:.2f} at "
+        f"SS1, ADRC / FOADRC = {sse[('ADRC', 'ss3')] / sse[('FOADRC', 'ss3')]:.2f} at SS3), so a fusion "
+        "that follows the schedule matches the strategy it runs, not the best one.",
+        "",
+        _table(
+            ["Segment", "scheduled strategy", "best fixed strategy", "fusion", "fusion / scheduled", "fusion / best"],
+            rows,
+        ),
+    ]
     if tables.fusion_variants:
-        variant_rows = [["defaults (the schedule decides)", _switch_counts(fusion), _ratios(to_best),
-                         fmt_deg(fusion.rmse.mean)]]
-        within = [variant for variant, row in tables.fusion_variants.items()
-                  if max(segment_ratios(row, tables, best)) <= 1.25]
+        variant_rows = [
+            ["defaults (the schedule decides)", _switch_counts(fusion), _ratios(to_best), fmt_deg(fusion.rmse.mean)]
+        ]
+        within = [
+            variant for variant, row in tables.fusion_variants.items() if max(segment_ratios(row, tables, best)) <= 1.25
+        ]
         for variant, row in tables.fusion_variants.items():
-            variant_rows.append([f"`{variant}`: {_settings(variant)}", _switch_counts(row),
-                                 _ratios(segment_ratios(row, tables, best)), fmt_deg(row.rmse.mean)])
-        verdict = ("none of them keeps every segment within 1.25 x of the best fixed strategy" if not within
-                   else "within 1.25 x of the best fixed strategy in every segment: " + ", ".join(within))
-        lines += ["", "The same fused run with the Eq. 26 costs alone deciding (no schedule bias, "
-                  f"`campaign.SWITCHING_VARIANTS`): {verdict}.", "",
-                  _table(["Supervisor settings", "switches per run", "fusion / best per segment (SS1 / SS3 / SS4)",
-                          "RMSE (deg)"], variant_rows)]
+            variant_rows.append(
+                [
+                    f"`{variant}`: {_settings(variant)}",
+                    _switch_counts(row),
+                    _ratios(segment_ratios(row, tables, best)),
+                    fmt_deg(row.rmse.mean),
+                ]
+            )
+        verdict = (
+            "none of them keeps every segment within 1.25 x of the best fixed strategy"
+            if not within
+            else "within 1.25 x of the best fixed strategy in every segment: " + ", ".join(within)
+        )
+        lines += [
+            "",
+            "The same fused run with the Eq. 26 costs alone deciding (no schedule bias, "
+            f"`campaign.SWITCHING_VARIANTS`): {verdict}.",
+            "",
+            _table(
+                [
+                    "Supervisor settings",
+                    "switches per run",
+                    "fusion / best per segment (SS1 / SS3 / SS4)",
+                    "RMSE (deg)",
+                ],
+                variant_rows,
+            ),
+        ]
     return "\n".join(lines)
 
 
@@ -377,8 +453,8 @@ def format_differences(tables: PaperTables) -> str:
     """Where the reproduction departs from the paper, beyond the tables' ratios."""
     lines = ["## Where this reproduction differs from the paper", ""]
     comparisons = [
-        ("ADRC / FOADRC at SS4 (paper: \"three times\")", ("ADRC", "ss4"), ("FOADRC", "ss4")),
-        ("ADRC / PID at SS3 (paper: \"less than half\")", ("ADRC", "ss3"), ("PID", "ss3")),
+        ('ADRC / FOADRC at SS4 (paper: "three times")', ("ADRC", "ss4"), ("FOADRC", "ss4")),
+        ('ADRC / PID at SS3 (paper: "less than half")', ("ADRC", "ss3"), ("PID", "ss3")),
         ("FOADRC / ADRC at SS1", ("FOADRC", "ss1"), ("ADRC", "ss1")),
         ("PID SS4 / SS3", ("PID", "ss4"), ("PID", "ss3")),
     ]
@@ -388,16 +464,19 @@ def format_differences(tables: PaperTables) -> str:
         if pair is not None:
             rows.append([label, fmt_fixed(pair[0]), fmt_fixed(pair[1])])
     if rows:
-        lines += ["Ratios between Table 3 cells (seed means):", "",
-                  _table(["Ratio", "ours", "paper"], rows), ""]
-    calm = {st: tables.table3[(st, "no_disturbance")] for st in paper.STRATEGIES
-            if (st, "no_disturbance") in tables.table3}
+        lines += ["Ratios between Table 3 cells (seed means):", "", _table(["Ratio", "ours", "paper"], rows), ""]
+    calm = {
+        st: tables.table3[(st, "no_disturbance")] for st in paper.STRATEGIES if (st, "no_disturbance") in tables.table3
+    }
     ss1 = {st: tables.table3[(st, "ss1")] for st in paper.STRATEGIES if (st, "ss1") in tables.table3}
     if ss1:
-        lines.append("- At SS1 ours are " + " / ".join(fmt_fixed(c.peak.mean / c.paper) for c in ss1.values())
-                     + f" x the paper's ({' / '.join(ss1)}; "
-                     + " / ".join(fmt_deg(c.peak.mean) for c in ss1.values())
-                     + " deg): the wave gain is calibrated on SS3 and SS4.")
+        lines.append(
+            "- At SS1 ours are "
+            + " / ".join(fmt_fixed(c.peak.mean / c.paper) for c in ss1.values())
+            + f" x the paper's ({' / '.join(ss1)}; "
+            + " / ".join(fmt_deg(c.peak.mean) for c in ss1.values())
+            + " deg): the wave gain is calibrated on SS3 and SS4."
+        )
     lines += [
         "- The SS3 and SS4 columns share one wave realisation per seed: the paper-mode wave model draws "
         "its noise from a per-seed stream and the sea-state code sets the gain (so that a code change "
@@ -411,7 +490,8 @@ def format_differences(tables: PaperTables) -> str:
             f"{STEADY_START:g}-{STEP_DURATION:g} s) are "
             + ", ".join(f"{st} {fmt_deg(cell.peak.mean)} deg" for st, cell in calm.items())
             + ". ADRC's residual is an overshoot of the step that decays slowly (a time constant of about "
-            "2 minutes), not an offset the ESO leaves.")
+            "2 minutes), not an offset the ESO leaves."
+        )
     lines += [
         "- The paper gives no controller gains and no disturbance model; the Calibration section lists "
         "what we chose and why.",
@@ -441,13 +521,16 @@ def _fmt_value(value: object) -> str:
 
 def format_calibration(calibration: Mapping[str, tuple[float, str]]) -> str:
     """Every calibration entry: name, value, why."""
-    lines = ["## Calibration", "",
-             "Values chosen for this reproduction where the paper is silent or ambiguous:", ""]
+    lines = ["## Calibration", "", "Values chosen for this reproduction where the paper is silent or ambiguous:", ""]
     if not calibration:
         lines.append("(none)")
     else:
-        lines.append(_table(["Name", "Value", "Why"],
-                            [[f"`{name}`", _fmt_value(value), why] for name, (value, why) in calibration.items()]))
+        lines.append(
+            _table(
+                ["Name", "Value", "Why"],
+                [[f"`{name}`", _fmt_value(value), why] for name, (value, why) in calibration.items()],
+            )
+        )
     return "\n".join(lines)
 
 
@@ -515,7 +598,22 @@ def write_report(
 
 
 __all__ = [
-    "HOW_TO_READ", "fmt_deg", "fmt_fixed", "fmt_paper", "fmt_ratio", "fmt_spread", "format_calibration",
-    "format_differences", "format_figures", "format_fused", "format_fused_against_fixed", "format_run_info", "format_steady_statistics", "format_table3",
-    "format_table4", "format_table5", "render_report", "write_report",
+    "HOW_TO_READ",
+    "fmt_deg",
+    "fmt_fixed",
+    "fmt_paper",
+    "fmt_ratio",
+    "fmt_spread",
+    "format_calibration",
+    "format_differences",
+    "format_figures",
+    "format_fused",
+    "format_fused_against_fixed",
+    "format_run_info",
+    "format_steady_statistics",
+    "format_table3",
+    "format_table4",
+    "format_table5",
+    "render_report",
+    "write_report",
 ]

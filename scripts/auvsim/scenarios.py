@@ -60,9 +60,7 @@ def step_experiment(
         plant_parameters: extra plant parameters by name (override the above).
         controller_parameters: extra controller parameters by name.
     """
-    reference = StepReference(
-        initial=math.radians(initial_heading_deg), step=math.radians(step_deg), time=step_time
-    )
+    reference = StepReference(initial=math.radians(initial_heading_deg), step=math.radians(step_deg), time=step_time)
     plant: dict[str, ScalarValue] = {"initial_heading": reference.initial % (2 * math.pi)}
     plant.update(plant_parameters or {})
     controller: dict[str, ScalarValue] = {"strategy": strategy}

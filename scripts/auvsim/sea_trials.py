@@ -144,10 +144,14 @@ class WindowMetrics:
 
 #: The paper's Tables 6-7 (deg), by scenario key and law.
 PAPER_METRICS: dict[str, dict[str, WindowMetrics]] = {
-    "ss3": {"PID": WindowMetrics(297.83, 292.67, 295.69, 4.46, 4.30),
-            "ADRC": WindowMetrics(298.76, 293.63, 297.00, 3.12, 3.00)},
-    "ss4": {"ADRC": WindowMetrics(297.6, 285.1, 290.18, 10.63, 9.82),
-            "FOADRC": WindowMetrics(299.6, 292.5, 295.70, 4.52, 4.30)},
+    "ss3": {
+        "PID": WindowMetrics(297.83, 292.67, 295.69, 4.46, 4.30),
+        "ADRC": WindowMetrics(298.76, 293.63, 297.00, 3.12, 3.00),
+    },
+    "ss4": {
+        "ADRC": WindowMetrics(297.6, 285.1, 290.18, 10.63, 9.82),
+        "FOADRC": WindowMetrics(299.6, 292.5, 295.70, 4.52, 4.30),
+    },
 }
 #: The reductions (%) the paper states in the text, by scenario key and metric.
 PAPER_STATED_REDUCTIONS: dict[str, dict[str, float]] = {
@@ -214,7 +218,10 @@ def record(scenario: Scenario, seed: int, result: CoSimResult) -> TrialRecord:
     initial = math.radians(INITIAL_HEADING_DEG)
     heading = np.degrees(initial + metrics.relative_heading(result.heading, initial))
     return TrialRecord(
-        scenario=scenario.key, seed=seed, time=result.time, heading_deg=heading,
+        scenario=scenario.key,
+        seed=seed,
+        time=result.time,
+        heading_deg=heading,
         rudder_deg=np.degrees(result["controller.rudder_command"]),
         active_strategy=result["controller.active_strategy"].astype(np.int8),
     )
@@ -300,14 +307,17 @@ def analyse_run(scenario: Scenario, run: TrialRecord) -> RunAnalysis:
     """
     top = float(np.max(run.heading_deg))
     if top > SHORT_TURN_LIMIT_DEG:
-        raise SeaTrialError(f"{scenario.key} seed {run.seed}: the heading reached {top:.1f} deg (unwrapped "
-                            f"from {INITIAL_HEADING_DEG:g} deg): the turn to {REFERENCE_DEG:g} deg went the long way")
+        raise SeaTrialError(
+            f"{scenario.key} seed {run.seed}: the heading reached {top:.1f} deg (unwrapped "
+            f"from {INITIAL_HEADING_DEG:g} deg): the turn to {REFERENCE_DEG:g} deg went the long way"
+        )
     for window, law in ((EARLIER_WINDOW, scenario.earlier), (LATER_WINDOW, scenario.later)):
         laws = _law_in(run, window)
         if laws != {strategies.CODES[law]}:
             names = ", ".join(STRATEGY_NAMES.get(s, str(s)) for s in sorted(laws))
-            raise SeaTrialError(f"{scenario.key} seed {run.seed}: {names} active in the window {window} s, "
-                                f"not {law} alone")
+            raise SeaTrialError(
+                f"{scenario.key} seed {run.seed}: {names} active in the window {window} s, not {law} alone"
+            )
     stats = metrics.switch_statistics(run.time, run.active_strategy, run.rudder_deg)
     peaks = []
     for window in (EARLIER_WINDOW, LATER_WINDOW):
@@ -396,8 +406,9 @@ def run_sea_trials(
     progress: bool = True,
 ) -> SeaTrialResults:
     """Run every scenario for every seed on worker processes and analyse the runs."""
-    records = run_jobs(list(scenarios), list(seeds), experiment, record, plant_fmu, controller_fmu,
-                       workers=workers, progress=progress)
+    records = run_jobs(
+        list(scenarios), list(seeds), experiment, record, plant_fmu, controller_fmu, workers=workers, progress=progress
+    )
     results = analyse(records)
     return results
 
@@ -459,9 +470,14 @@ def format_reductions_table(summary: ScenarioSummary) -> str:
     for metric in REDUCED_METRICS:
         published, stated = paper_reduction(scenario, metric)
         paper_cell = f"{published:.1f} %" + ("" if stated else f" (from {scenario.table})")
-        rows.append([f"{metric}, {scenario.earlier} → {scenario.later}",
-                     _fmt_percent_spread(summary.reduction_per_seed(metric), summary.reduction_median(metric)),
-                     _fmt_percent(summary.reduction_of_means(metric)), paper_cell])
+        rows.append(
+            [
+                f"{metric}, {scenario.earlier} → {scenario.later}",
+                _fmt_percent_spread(summary.reduction_per_seed(metric), summary.reduction_median(metric)),
+                _fmt_percent(summary.reduction_of_means(metric)),
+                paper_cell,
+            ]
+        )
     return _markdown_table(header, rows)
 
 
@@ -470,14 +486,17 @@ def format_switch(summary: ScenarioSummary) -> str:
     scenario = summary.scenario
     times = summary.switch_times()
     counts = summary.switch_counts()
-    pairs = {(STRATEGY_NAMES.get(a, str(a)), STRATEGY_NAMES.get(b, str(b)))
-             for r in summary.runs for _, a, b in r.switches}
+    pairs = {
+        (STRATEGY_NAMES.get(a, str(a)), STRATEGY_NAMES.get(b, str(b))) for r in summary.runs for _, a, b in r.switches
+    }
     pair_text = ", ".join(f"{a} → {b}" for a, b in sorted(pairs)) or "none"
     once = sum(1 for c in counts if c == 1)
-    return (f"Switch detected from `controller.active_strategy`: at t = {times.mean:.2f} s "
-            f"(range {times.min:.2f}-{times.max:.2f} s over the seeds; the controller is told code "
-            f"{scenario.code_after} at {SWITCH_TIME:g} s), strategy pairs seen: {pair_text}; exactly one switch "
-            f"in {once} of {len(counts)} runs.")
+    return (
+        f"Switch detected from `controller.active_strategy`: at t = {times.mean:.2f} s "
+        f"(range {times.min:.2f}-{times.max:.2f} s over the seeds; the controller is told code "
+        f"{scenario.code_after} at {SWITCH_TIME:g} s), strategy pairs seen: {pair_text}; exactly one switch "
+        f"in {once} of {len(counts)} runs."
+    )
 
 
 def _why_different(results: SeaTrialResults) -> str:
@@ -508,9 +527,7 @@ def _why_different(results: SeaTrialResults) -> str:
     return "".join(lines)
 
 
-def report_section(
-    results: SeaTrialResults, figure_paths: Sequence[Path] = (), relative_to: Path | None = None
-) -> str:
+def report_section(results: SeaTrialResults, figure_paths: Sequence[Path] = (), relative_to: Path | None = None) -> str:
     """The Markdown section "Sea trials in simulation (Section 4.2, Tables 6-7)".
 
     ``figure_paths`` are embedded as images, relative to ``relative_to``
@@ -541,10 +558,15 @@ def report_section(
         sc = summary.scenario
         paper_stated = ", ".join(f"{m} {v:g} %" for m, v in PAPER_STATED_REDUCTIONS[sc.key].items())
         parts += [
-            "", f"### {sc.title} ({sc.table})", "",
-            format_metrics_table(summary), "",
-            f"Reductions from {sc.earlier} to {sc.later} (the paper states {paper_stated}):", "",
-            format_reductions_table(summary), "",
+            "",
+            f"### {sc.title} ({sc.table})",
+            "",
+            format_metrics_table(summary),
+            "",
+            f"Reductions from {sc.earlier} to {sc.later} (the paper states {paper_stated}):",
+            "",
+            format_reductions_table(summary),
+            "",
             format_switch(summary),
         ]
     parts += ["", _why_different(results)]
@@ -569,10 +591,14 @@ def format_summary(results: SeaTrialResults) -> str:
         cells = []
         for law, spread in ((sc.earlier, summary.earlier), (sc.later, summary.later)):
             cells.append(f"{law} RMSE {spread('RMSE').mean:.3f} SSE {spread('SSE').mean:.3f}")
-        reductions = ", ".join(f"{m} {summary.reduction_of_means(m):.1f} % (paper {paper_reduction(sc, m)[0]:.1f} %)"
-                               for m in REDUCED_METRICS)
-        lines.append(f"{sc.key} ({summary.seeds} seeds, switch at {summary.switch_times().mean:.2f} s): "
-                     f"{'; '.join(cells)} deg; reductions {reductions}")
+        reductions = ", ".join(
+            f"{m} {summary.reduction_of_means(m):.1f} % (paper {paper_reduction(sc, m)[0]:.1f} %)"
+            for m in REDUCED_METRICS
+        )
+        lines.append(
+            f"{sc.key} ({summary.seeds} seeds, switch at {summary.switch_times().mean:.2f} s): "
+            f"{'; '.join(cells)} deg; reductions {reductions}"
+        )
     return "\n".join(lines)
 
 
@@ -612,15 +638,36 @@ def _plot_windows(ax, scenario: Scenario, runs: Sequence[TrialRecord], example_s
     for law, start, end in _segments(scenario):
         m = (ts >= start) & (ts <= end)
         color = figures.COLORS[law]
-        ax.fill_between(ts[m], psi[:, m].min(axis=0), psi[:, m].max(axis=0), color=color, alpha=0.18, lw=0,
-                        label=f"{law}: min-max over {len(runs)} seeds")
+        ax.fill_between(
+            ts[m],
+            psi[:, m].min(axis=0),
+            psi[:, m].max(axis=0),
+            color=color,
+            alpha=0.18,
+            lw=0,
+            label=f"{law}: min-max over {len(runs)} seeds",
+        )
         ax.plot(ts[m], psi[:, m].mean(axis=0), color=color, lw=1.6, label=f"{law}: seed mean")
-        ax.plot(ts[m], heading_around(example.heading_deg[shown])[m], color=color, lw=0.7, ls=":",
-                label=f"{law}: seed {example.seed}")
+        ax.plot(
+            ts[m],
+            heading_around(example.heading_deg[shown])[m],
+            color=color,
+            lw=0.7,
+            ls=":",
+            label=f"{law}: seed {example.seed}",
+        )
     for law, (start, end) in ((scenario.earlier, EARLIER_WINDOW), (scenario.later, LATER_WINDOW)):
         ax.axvspan(start, end, color="0.5", alpha=0.06, lw=0)
-        ax.text((start + end) / 2.0, 0.97, f"{law} window", transform=ax.get_xaxis_transform(),
-                ha="center", va="top", fontsize=9, color=figures.COLORS[law])
+        ax.text(
+            (start + end) / 2.0,
+            0.97,
+            f"{law} window",
+            transform=ax.get_xaxis_transform(),
+            ha="center",
+            va="top",
+            fontsize=9,
+            color=figures.COLORS[law],
+        )
     ax.axhline(REFERENCE_DEG, color="k", ls="--", lw=1.0, label=f"reference {REFERENCE_DEG:g} deg")
     ax.axvline(SWITCH_TIME, color="0.3", lw=1.0, ls="-.", label=f"switch ({scenario.earlier} → {scenario.later})")
 
@@ -647,8 +694,9 @@ def plot_overview(results: SeaTrialResults, path: Path, seed: int | None = None)
     figures = _figures()
     plt = figures.plt
     keys = list(results.summaries)
-    fig, axes = plt.subplots(2, len(keys), figsize=(5.5 * len(keys), 5.5), sharex=True, squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(
+        2, len(keys), figsize=(5.5 * len(keys), 5.5), sharex=True, squeeze=False, constrained_layout=True
+    )
     for col, key in enumerate(keys):
         sc = results.summaries[key].scenario
         runs = results.records[key]
@@ -684,9 +732,31 @@ def plot_sea_trials(results: SeaTrialResults, out_dir: Path) -> list[Path]:
 
 
 __all__ = [
-    "EARLIER_WINDOW", "LATER_WINDOW", "PAPER_METRICS", "PAPER_STATED_REDUCTIONS",
-    "SCENARIOS", "STOP_TIME", "SWITCH_TIME", "RunAnalysis", "Scenario", "ScenarioSummary", "SeaTrialError",
-    "SeaTrialResults", "TrialRecord", "WindowMetrics", "analyse", "analyse_run", "experiment", "format_summary",
-    "heading_around", "paper_reduction", "plot_sea_trials", "record", "reduction_percent", "report_section",
-    "run_sea_trials", "scenario_by_key", "window_metrics",
+    "EARLIER_WINDOW",
+    "LATER_WINDOW",
+    "PAPER_METRICS",
+    "PAPER_STATED_REDUCTIONS",
+    "SCENARIOS",
+    "STOP_TIME",
+    "SWITCH_TIME",
+    "RunAnalysis",
+    "Scenario",
+    "ScenarioSummary",
+    "SeaTrialError",
+    "SeaTrialResults",
+    "TrialRecord",
+    "WindowMetrics",
+    "analyse",
+    "analyse_run",
+    "experiment",
+    "format_summary",
+    "heading_around",
+    "paper_reduction",
+    "plot_sea_trials",
+    "record",
+    "reduction_percent",
+    "report_section",
+    "run_sea_trials",
+    "scenario_by_key",
+    "window_metrics",
 ]

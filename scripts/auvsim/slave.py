@@ -91,9 +91,7 @@ class FmuSlave:
         if self.model_description.coSimulation is None:
             raise ValueError(f"{path}: the FMU does not support co-simulation")
         self.model_identifier: str = self.model_description.coSimulation.modelIdentifier
-        self.variables: dict[str, ScalarVariable] = {
-            v.name: v for v in self.model_description.modelVariables
-        }
+        self.variables: dict[str, ScalarVariable] = {v.name: v for v in self.model_description.modelVariables}
         self._tempdir: Path | None = None
         if path.is_dir():
             unzipdir = path
@@ -291,9 +289,7 @@ class ValueBlock:
         for name in names:
             declared = slave.variable(name).type
             if declared != type_name:
-                raise TypeError(
-                    f"{slave.model_identifier}.{name} is declared {declared}, expected {type_name}"
-                )
+                raise TypeError(f"{slave.model_identifier}.{name} is declared {declared}, expected {type_name}")
         slave._require_fmu()  # a closed slave cannot have value blocks
         ctype, dtype = _BLOCK_TYPES[type_name]
         self.names: tuple[str, ...] = tuple(names)

@@ -50,9 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=30.0,
         help="start of the steady window in s; it runs to the end (default: %(default)s)",
     )
-    parser.add_argument(
-        "--output-dir", type=Path, default=None, help="directory for the figure (default: results/)"
-    )
+    parser.add_argument("--output-dir", type=Path, default=None, help="directory for the figure (default: results/)")
     parser.add_argument(
         "--fmu-dir", type=Path, default=None, help="directory of the built .fmu files (default: build/fmu)"
     )
@@ -96,12 +94,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         steady_window=(args.steady_start, None),
     )
     sse = m.steady_state
-    print(f"PID heading step {args.step:g} deg from {args.initial_heading:g} deg, no disturbance, "
-          f"h = {args.comm_step:g} s, {args.duration:g} s")
+    print(
+        f"PID heading step {args.step:g} deg from {args.initial_heading:g} deg, no disturbance, "
+        f"h = {args.comm_step:g} s, {args.duration:g} s"
+    )
     print(f"response time (95 %):  {m.response_time:.3f} s")
     print(f"overshoot:             {m.overshoot_percent:.3f} %")
-    print(f"steady-state error:    {sse.peak_abs:.4f} deg peak |e| over {args.steady_start:g}-{args.duration:g} s "
-          f"(mean |e| {sse.mean_abs:.4f}, |mean e| {sse.abs_mean:.4f}, RMS {sse.rms:.4f} deg)")
+    print(
+        f"steady-state error:    {sse.peak_abs:.4f} deg peak |e| over {args.steady_start:g}-{args.duration:g} s "
+        f"(mean |e| {sse.mean_abs:.4f}, |mean e| {sse.abs_mean:.4f}, RMS {sse.rms:.4f} deg)"
+    )
     out_dir = args.output_dir or results_dir()
     figure = plot_step_response(
         result,

@@ -147,8 +147,9 @@ def timer_inflation(n: int = 200_000) -> float:
     return max(0.0, timer.total() / n - bare)
 
 
-def time_runs(loop: ClosedLoop, strategy: str, seeds: Sequence[int],
-              timer: CallTimer | None = None) -> tuple[list[float], list[dict[str, float]], list[dict[str, int]]]:
+def time_runs(
+    loop: ClosedLoop, strategy: str, seeds: Sequence[int], timer: CallTimer | None = None
+) -> tuple[list[float], list[dict[str, float]], list[dict[str, int]]]:
     """Wall seconds of each run and, with a timer, its per-key seconds and calls."""
     walls, seconds, calls = [], [], []
     for seed in seeds:
@@ -180,18 +181,27 @@ def median_by_key(per_run: list[dict[str, float]]) -> dict[str, float]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter,
-                                     epilog="\n".join(__doc__.splitlines()[2:]))
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="\n".join(__doc__.splitlines()[2:]),
+    )
     parser.add_argument("--runs", type=int, default=20, help="runs per pass (default 20)")
     parser.add_argument("--warmup", type=int, default=2, help="untimed runs first (default 2)")
-    parser.add_argument("--strategy", default="fusion", choices=strategies.ALL,
-                        help="controller strategy of the fused scenario (default fusion)")
+    parser.add_argument(
+        "--strategy",
+        default="fusion",
+        choices=strategies.ALL,
+        help="controller strategy of the fused scenario (default fusion)",
+    )
     parser.add_argument("--plant-fmu", type=Path, default=None, help="default build/fmu/AuvHeadingPlant.fmu")
-    parser.add_argument("--controller-fmu", type=Path, default=None,
-                        help="default build/fmu/AuvHeadingController.fmu")
-    parser.add_argument("--loop", default="compiled", choices=("compiled", "python"),
-                        help="stepping loop of the master (default compiled; the per-call breakdown "
-                             "applies to the python loop only)")
+    parser.add_argument("--controller-fmu", type=Path, default=None, help="default build/fmu/AuvHeadingController.fmu")
+    parser.add_argument(
+        "--loop",
+        default="compiled",
+        choices=("compiled", "python"),
+        help="stepping loop of the master (default compiled; the per-call breakdown applies to the python loop only)",
+    )
     parser.add_argument("--json", type=Path, default=None, help="also write the figures as JSON")
     args = parser.parse_args(argv)
 
@@ -215,20 +225,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     mean = wall["median_s"]
 
     loop_name = {"compiled": "compiled loop (libcosim_loop.so)", "python": "Python loop"}[ran]
-    print(f"Python master, {loop_name}, fused 36 s scenario ({steps} steps of {exp.step_size} s), "
-          f"strategy {args.strategy}, {args.runs} runs per pass, FMUs: {plant.name}, {controller.name}")
+    print(
+        f"Python master, {loop_name}, fused 36 s scenario ({steps} steps of {exp.step_size} s), "
+        f"strategy {args.strategy}, {args.runs} runs per pass, FMUs: {plant.name}, {controller.name}"
+    )
     if ran != args.loop:
         print(f"note: the {args.loop} loop was asked for but the {ran} loop ran: {unavailable}")
-    print(f"wall time per run: median {mean * 1e3:.1f} ms, mean {wall['mean_s'] * 1e3:.1f} ms, "
-          f"min {wall['min_s'] * 1e3:.1f} ms, max {wall['max_s'] * 1e3:.1f} ms "
-          f"({mean / steps * 1e6:.2f} us per step, {1 / mean:.2f} runs/s)")
-    figures: dict[str, Any] = {"strategy": args.strategy, "loop": ran, "steps": steps, "runs": args.runs,
-                               "wall": wall, "ms_per_run": mean * 1e3}
+    print(
+        f"wall time per run: median {mean * 1e3:.1f} ms, mean {wall['mean_s'] * 1e3:.1f} ms, "
+        f"min {wall['min_s'] * 1e3:.1f} ms, max {wall['max_s'] * 1e3:.1f} ms "
+        f"({mean / steps * 1e6:.2f} us per step, {1 / mean:.2f} runs/s)"
+    )
+    figures: dict[str, Any] = {
+        "strategy": args.strategy,
+        "loop": ran,
+        "steps": steps,
+        "runs": args.runs,
+        "wall": wall,
+        "ms_per_run": mean * 1e3,
+    }
 
     if ran != "python":
         print()
-        print("per-call breakdown: not measured for the compiled loop (it calls the FMUs from native code, "
-              "where this script's timers cannot see the calls); run with --loop python for it")
+        print(
+            "per-call breakdown: not measured for the compiled loop (it calls the FMUs from native code, "
+            "where this script's timers cannot see the calls); run with --loop python for it"
+        )
     else:
         # Pass 2: every FMI call timed.
         timer = CallTimer()
@@ -244,9 +266,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         direct = sum(v for k, v in seconds.items() if not k.endswith("(FMPy)"))
         master = mean - fmi
 
-        print(f"instrumented wall time per run: median {statistics.median(timed_walls) * 1e3:.1f} ms "
-              f"({blocks} value blocks re-pointed; the timers' own {inflation * 1e9:.0f} ns per call are "
-              "subtracted from the sums)")
+        print(
+            f"instrumented wall time per run: median {statistics.median(timed_walls) * 1e3:.1f} ms "
+            f"({blocks} value blocks re-pointed; the timers' own {inflation * 1e9:.0f} ns per call are "
+            "subtracted from the sums)"
+        )
         print()
         print("FMI calls per run (median over runs; (FMPy): through FMPy's methods, else the C function directly)")
         print(f"{'role.call':<30} {'calls':>8} {'ms':>8} {'us/call':>8}")
@@ -254,11 +278,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{key:<30} {calls[key]:>8.0f} {seconds[key] * 1e3:>8.2f} {seconds[key] / calls[key] * 1e6:>8.2f}")
         print(f"{'all FMI calls':<30} {sum(calls.values()):>8.0f} {fmi * 1e3:>8.2f}")
         print()
-        print(f"split of the median {mean * 1e3:.1f} ms run: FMI calls {fmi * 1e3:.1f} ms ({fmi / mean:.0%}; "
-              f"of which the loop's direct C calls {direct * 1e3:.1f} ms), master overhead {master * 1e3:.1f} ms "
-              f"({master / mean:.0%})")
-        figures.update({"fmi_s": seconds, "calls": calls, "master_overhead_s": master,
-                        "timer_inflation_per_call_s": inflation})
+        print(
+            f"split of the median {mean * 1e3:.1f} ms run: FMI calls {fmi * 1e3:.1f} ms ({fmi / mean:.0%}; "
+            f"of which the loop's direct C calls {direct * 1e3:.1f} ms), master overhead {master * 1e3:.1f} ms "
+            f"({master / mean:.0%})"
+        )
+        figures.update(
+            {"fmi_s": seconds, "calls": calls, "master_overhead_s": master, "timer_inflation_per_call_s": inflation}
+        )
 
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2))

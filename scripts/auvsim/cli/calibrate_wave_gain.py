@@ -37,8 +37,9 @@ KEEP_WITHIN: float = 0.01
 
 def ratios(gain: float, seeds: range, workers: int | None) -> dict[tuple[str, str], float]:
     """Seed-mean steady error / paper of every SS3 and SS4 cell at `gain`."""
-    records = run_paper_cases(CASES, seeds, plant_fmu_path(), controller_fmu_path(), workers,
-                           calibration={"wave_gain": gain})
+    records = run_paper_cases(
+        CASES, seeds, plant_fmu_path(), controller_fmu_path(), workers, calibration={"wave_gain": gain}
+    )
     return {key: cell.peak.mean / cell.paper for key, cell in analysis.analyse(records).table3.items()}
 
 
@@ -50,17 +51,26 @@ def centring_gain(gain: float, measured: dict[tuple[str, str], float]) -> float:
 
 def show(gain: float, measured: dict[tuple[str, str], float]) -> None:
     cells = ", ".join(f"{st} {sc} {r:.3f}" for (st, sc), r in sorted(measured.items(), key=lambda kv: kv[0][1]))
-    print(f"wave_gain {gain:.3f}: ours / paper: {cells}; lowest {min(measured.values()):.3f}, "
-          f"highest {max(measured.values()):.3f}")
+    print(
+        f"wave_gain {gain:.3f}: ours / paper: {cells}; lowest {min(measured.values()):.3f}, "
+        f"highest {max(measured.values()):.3f}"
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter,
-                                     epilog="\n".join(__doc__.splitlines()[2:]))
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="\n".join(__doc__.splitlines()[2:]),
+    )
     parser.add_argument("--first-seed", type=int, default=1001, help="first calibration seed (default 1001)")
     parser.add_argument("--seeds", type=int, default=200, help="calibration seeds (default 200)")
-    parser.add_argument("--gain", type=float, default=CALIBRATION["wave_gain"][0],
-                        help=f"gain to start from (default: the campaign's {CALIBRATION['wave_gain'][0]:g})")
+    parser.add_argument(
+        "--gain",
+        type=float,
+        default=CALIBRATION["wave_gain"][0],
+        help=f"gain to start from (default: the campaign's {CALIBRATION['wave_gain'][0]:g})",
+    )
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     args = parser.parse_args(argv)
     seeds = range(args.first_seed, args.first_seed + args.seeds)

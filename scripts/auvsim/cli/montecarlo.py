@@ -58,35 +58,65 @@ def parse_seeds(text: str) -> list[int]:
 def build_parser() -> argparse.ArgumentParser:
     lines = (__doc__ or "").splitlines()
     parser = argparse.ArgumentParser(
-        prog="montecarlo.py", description=lines[0],
-        epilog="\n".join(lines[2:]), formatter_class=argparse.RawDescriptionHelpFormatter,
+        prog="montecarlo.py",
+        description=lines[0],
+        epilog="\n".join(lines[2:]),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--scenario", choices=mc.SCENARIOS, default="fused",
-                        help="fused: the paper's 36 s SS1/SS3/SS4 run (default); step: the 8 deg step "
-                             "at each sea state; hold: 36 s heading hold at each sea state")
-    parser.add_argument("--seeds", type=parse_seeds, default=parse_seeds("20"),
-                        help="plant seeds: N (1..N), A-B or a,b,c (default 20)")
-    parser.add_argument("--strategies", nargs="+", choices=mc.STRATEGIES, default=list(mc.STRATEGIES),
-                        help="controller strategies (default: all four)")
-    parser.add_argument("--sea-states", nargs="+", type=int, default=[1, 3, 4], metavar="CODE",
-                        help="WMO codes 0..9 for the step and hold scenarios (default 1 3 4; "
-                             "the fused scenario has its own schedule)")
-    parser.add_argument("--grid", type=Path, default=None,
-                        help="JSON or TOML file: controller.<name> / plant.<name> -> list of values")
+    parser.add_argument(
+        "--scenario",
+        choices=mc.SCENARIOS,
+        default="fused",
+        help="fused: the paper's 36 s SS1/SS3/SS4 run (default); step: the 8 deg step "
+        "at each sea state; hold: 36 s heading hold at each sea state",
+    )
+    parser.add_argument(
+        "--seeds", type=parse_seeds, default=parse_seeds("20"), help="plant seeds: N (1..N), A-B or a,b,c (default 20)"
+    )
+    parser.add_argument(
+        "--strategies",
+        nargs="+",
+        choices=mc.STRATEGIES,
+        default=list(mc.STRATEGIES),
+        help="controller strategies (default: all four)",
+    )
+    parser.add_argument(
+        "--sea-states",
+        nargs="+",
+        type=int,
+        default=[1, 3, 4],
+        metavar="CODE",
+        help="WMO codes 0..9 for the step and hold scenarios (default 1 3 4; the fused scenario has its own schedule)",
+    )
+    parser.add_argument(
+        "--grid", type=Path, default=None, help="JSON or TOML file: controller.<name> / plant.<name> -> list of values"
+    )
     cluster = parser.add_mutually_exclusive_group()
-    cluster.add_argument("--workers", type=int, default=2,
-                         help="worker processes of the LocalCluster (default 2, one thread each)")
-    cluster.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                         help="use the existing Dask cluster at ADDRESS (e.g. tcp://10.0.0.5:8786)")
-    parser.add_argument("--backend", choices=("dask", "pool"), default="dask",
-                        help="dask: a Dask cluster (default); pool: a process pool on this machine")
-    parser.add_argument("--batch", type=int, default=None,
-                        help="runs per Dask task (default: about 16 tasks per worker thread, at most 8 runs)")
+    cluster.add_argument(
+        "--workers", type=int, default=2, help="worker processes of the LocalCluster (default 2, one thread each)"
+    )
+    cluster.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="use the existing Dask cluster at ADDRESS (e.g. tcp://10.0.0.5:8786)",
+    )
+    parser.add_argument(
+        "--backend",
+        choices=("dask", "pool"),
+        default="dask",
+        help="dask: a Dask cluster (default); pool: a process pool on this machine",
+    )
+    parser.add_argument(
+        "--batch",
+        type=int,
+        default=None,
+        help="runs per Dask task (default: about 16 tasks per worker thread, at most 8 runs)",
+    )
     parser.add_argument("--out", type=Path, default=None, help="output directory (default results/montecarlo)")
     parser.add_argument("--parquet", action="store_true", help="also write runs.parquet (needs pyarrow)")
     parser.add_argument("--plant-fmu", type=Path, default=None, help="default build/fmu/AuvHeadingPlant.fmu")
-    parser.add_argument("--controller-fmu", type=Path, default=None,
-                        help="default build/fmu/AuvHeadingController.fmu")
+    parser.add_argument("--controller-fmu", type=Path, default=None, help="default build/fmu/AuvHeadingController.fmu")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--no-plots", action="store_true", help="skip boxplots.png")
     return parser
@@ -126,9 +156,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         backend = DaskCluster(args.workers, args.scheduler, args.batch)
         where = f"scheduler {args.scheduler}" if args.scheduler else f"LocalCluster of {args.workers} worker processes"
-    print(f"{len(jobs)} runs ({args.scenario}; {len(args.seeds)} seeds x "
-          f"{1 if args.scenario == 'fused' else len(args.sea_states)} sea states x {len(args.strategies)} "
-          f"strategies x {len(mc.grid_points(grid))} grid points) on a {where}", flush=True)
+    print(
+        f"{len(jobs)} runs ({args.scenario}; {len(args.seeds)} seeds x "
+        f"{1 if args.scenario == 'fused' else len(args.sea_states)} sea states x {len(args.strategies)} "
+        f"strategies x {len(mc.grid_points(grid))} grid points) on a {where}",
+        flush=True,
+    )
 
     started = time.perf_counter()
     rows, result = mc.run_montecarlo(jobs, plant, controller, backend, progress=not args.no_progress)
@@ -142,47 +175,74 @@ def main(argv: Sequence[str] | None = None) -> int:
     table = mc.results_table(summary, grid_names, mc.TABLE_METRICS)
     spread = mc.results_table(summary, grid_names, percentiles=True)
     full = mc.results_table(summary, grid_names)
-    throughput = (f"{len(rows)} runs in {result.wall_s:.1f} s on {result.workers} workers "
-                  f"({result.threads} threads): {result.runs_per_s:.2f} runs/s "
-                  f"({result.wall_s * result.threads / max(1, len(rows)) * 1e3:.1f} ms per run per worker thread; "
-                  f"{result.extra['tasks']} tasks of {result.extra['batch']} runs; "
-                  f"{result.loads} closed loops loaded; {total:.1f} s with cluster start and stop; "
-                  f"workers on a CPU {result.worker_busy:.0%} of the time, "
-                  f"load average {load_average:.2f})")
+    throughput = (
+        f"{len(rows)} runs in {result.wall_s:.1f} s on {result.workers} workers "
+        f"({result.threads} threads): {result.runs_per_s:.2f} runs/s "
+        f"({result.wall_s * result.threads / max(1, len(rows)) * 1e3:.1f} ms per run per worker thread; "
+        f"{result.extra['tasks']} tasks of {result.extra['batch']} runs; "
+        f"{result.loads} closed loops loaded; {total:.1f} s with cluster start and stop; "
+        f"workers on a CPU {result.worker_busy:.0%} of the time, "
+        f"load average {load_average:.2f})"
+    )
     failures = [r for r in rows if r["error"]]
     md = [
-        f"# Monte Carlo: {args.scenario}, {len(rows)} runs", "",
-        throughput, "",
+        f"# Monte Carlo: {args.scenario}, {len(rows)} runs",
+        "",
+        throughput,
+        "",
         "Cells: mean [95 % confidence interval of the mean] over the runs of each group "
-        "(degrees, seconds; switches per run).", "",
-        table, "",
-        "## All metrics, mean [95 % CI of the mean]", "",
-        full, "",
-        "## Spread of the runs: mean [2.5 %, 97.5 % percentiles]", "",
+        "(degrees, seconds; switches per run).",
+        "",
+        table,
+        "",
+        "## All metrics, mean [95 % CI of the mean]",
+        "",
+        full,
+        "",
+        "## Spread of the runs: mean [2.5 %, 97.5 % percentiles]",
+        "",
         spread,
     ]
     if failures:
         md += ["", f"## {len(failures)} failed runs", ""] + [f"- run {r['index']}: {r['error']}" for r in failures[:50]]
     (out / "summary.md").write_text("\n".join(md) + "\n")
-    (out / "summary.json").write_text(json.dumps({
-        "scenario": args.scenario, "runs": len(rows), "failed": len(failures),
-        "workers": result.workers, "threads": result.threads, "wall_s": result.wall_s,
-        "runs_per_s": result.runs_per_s, "total_s": total, "loads": result.loads,
-        "batch": result.extra["batch"], "tasks": result.extra["tasks"],
-        "worker_cpu_s": result.worker_cpu_s, "worker_busy": result.worker_busy,
-        "load_average": load_average, "backend": args.backend,
-        "scheduler": args.scheduler, "strategies": args.strategies,
-        "sea_states": args.sea_states if args.scenario != "fused" else [mc.FUSED_SEA_STATE],
-        "seeds": [min(args.seeds), max(args.seeds), len(args.seeds)], "grid": grid,
-    }, indent=2, default=lambda x: None if isinstance(x, float) and math.isnan(x) else str(x)))
+    (out / "summary.json").write_text(
+        json.dumps(
+            {
+                "scenario": args.scenario,
+                "runs": len(rows),
+                "failed": len(failures),
+                "workers": result.workers,
+                "threads": result.threads,
+                "wall_s": result.wall_s,
+                "runs_per_s": result.runs_per_s,
+                "total_s": total,
+                "loads": result.loads,
+                "batch": result.extra["batch"],
+                "tasks": result.extra["tasks"],
+                "worker_cpu_s": result.worker_cpu_s,
+                "worker_busy": result.worker_busy,
+                "load_average": load_average,
+                "backend": args.backend,
+                "scheduler": args.scheduler,
+                "strategies": args.strategies,
+                "sea_states": args.sea_states if args.scenario != "fused" else [mc.FUSED_SEA_STATE],
+                "seeds": [min(args.seeds), max(args.seeds), len(args.seeds)],
+                "grid": grid,
+            },
+            indent=2,
+            default=lambda x: None if isinstance(x, float) and math.isnan(x) else str(x),
+        )
+    )
     if not args.no_plots:
-        mc.plot_boxplots(rows, grid_names, out / "boxplots.png",
-                         title=f"{args.scenario}: {len(rows)} runs")
+        mc.plot_boxplots(rows, grid_names, out / "boxplots.png", title=f"{args.scenario}: {len(rows)} runs")
     print()
     print(table)
     print(throughput)
-    print(f"wrote {csv_path}, {out / 'summary.md'}, {out / 'summary.json'}"
-          + ("" if args.no_plots else f", {out / 'boxplots.png'}"))
+    print(
+        f"wrote {csv_path}, {out / 'summary.md'}, {out / 'summary.json'}"
+        + ("" if args.no_plots else f", {out / 'boxplots.png'}")
+    )
     if failures:
         print(f"{len(failures)} runs failed; first: {failures[0]['error']}", file=sys.stderr)
         return 1

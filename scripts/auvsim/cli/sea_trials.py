@@ -42,8 +42,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     plant, controller = plant_fmu_path(), controller_fmu_path()
     for path in (plant, controller):
         if not path.is_file():
-            raise SystemExit(f"FMU not found: {path}\nBuild both FMUs first, from the repository root:\n"
-                             f"    {BUILD_COMMAND}")
+            raise SystemExit(
+                f"FMU not found: {path}\nBuild both FMUs first, from the repository root:\n    {BUILD_COMMAND}"
+            )
     out = args.out or results_dir()
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()

@@ -148,8 +148,16 @@ def plant_inputs() -> np.ndarray:
     """Rudder (rad): a zig-zag of ramps that keeps the heading clear of 0/360,
     and the sea-state schedule SS0 / SS1 / SS3 / SS4."""
     rudder_deg = [  # (time, deg): piecewise linear
-        (0.0, 15.0), (8.0, 15.0), (9.0, -10.0), (16.0, -10.0),
-        (17.0, 5.0), (26.0, 5.0), (27.0, -5.0), (33.0, -5.0), (34.0, 0.0), (36.0, 0.0),
+        (0.0, 15.0),
+        (8.0, 15.0),
+        (9.0, -10.0),
+        (16.0, -10.0),
+        (17.0, 5.0),
+        (26.0, 5.0),
+        (27.0, -5.0),
+        (33.0, -5.0),
+        (34.0, 0.0),
+        (36.0, 0.0),
     ]
     knots_t = np.array([t for t, _ in rudder_deg])
     knots_v = np.radians([v for _, v in rudder_deg])
@@ -191,10 +199,16 @@ def controller_inputs() -> np.ndarray:
     step = int(np.argmin(np.abs(times - 1.0)))
     rows = list(range(len(times)))
     rows.insert(step, step)
-    data = np.zeros(len(rows), dtype=[
-        ("time", np.float64), ("heading_reference", np.float64), ("heading_measured", np.float64),
-        ("sea_state", np.int32), ("wave_height", np.float64),
-    ])
+    data = np.zeros(
+        len(rows),
+        dtype=[
+            ("time", np.float64),
+            ("heading_reference", np.float64),
+            ("heading_measured", np.float64),
+            ("sea_state", np.int32),
+            ("wave_height", np.float64),
+        ],
+    )
     data["time"] = times[rows]
     data["heading_reference"] = reference_rad[rows]
     data["heading_measured"] = heading_rad[rows]
@@ -216,9 +230,18 @@ class Case:
 
 CASES: dict[str, Case] = {
     "AuvHeadingPlant": Case(
-        "AuvHeadingPlant", plant_inputs,
-        ("heading", "heading_measured", "yaw_rate", "sway_velocity", "rudder_angle",
-         "wave_yaw_moment", "significant_wave_height", "current_speed"),
+        "AuvHeadingPlant",
+        plant_inputs,
+        (
+            "heading",
+            "heading_measured",
+            "yaw_rate",
+            "sway_velocity",
+            "rudder_angle",
+            "wave_yaw_moment",
+            "significant_wave_height",
+            "current_speed",
+        ),
         "rudder zig-zag of ramps (+15, -10, +5, -5 deg) under the sea-state schedule "
         "SS0 0-2 s, then the paper's SS1 2-12 s, SS3 12-24 s, SS4 24-36 s; default parameters, so "
         "paper-mode waves, Gauss-Markov current and 0.05 deg sensor noise are on, all from the "
@@ -228,9 +251,19 @@ CASES: dict[str, Case] = {
         "widen that signal's comparison band to the whole [0, 2 pi))",
     ),
     "AuvHeadingController": Case(
-        "AuvHeadingController", controller_inputs,
-        ("rudder_command", "active_strategy", "heading_error", "disturbance_estimate",
-         "sea_state_used", "switch_count", "cost_pid", "cost_adrc", "cost_foadrc"),
+        "AuvHeadingController",
+        controller_inputs,
+        (
+            "rudder_command",
+            "active_strategy",
+            "heading_error",
+            "disturbance_estimate",
+            "sea_state_used",
+            "switch_count",
+            "cost_pid",
+            "cost_adrc",
+            "cost_foadrc",
+        ),
         "open loop: heading reference 30 deg, an 8 deg step at 1 s and a turn to 300 deg at 18 s "
         "(across 0/360); a `heading_measured` input that follows it with a 3 s lag plus a wave-like "
         "sinusoid and seeded noise, wrapped to [0, 2 pi); sea state SS0 / SS1 / SS3 / SS4 as "
@@ -264,13 +297,18 @@ def _running(values: np.ndarray, size: int, fn: Callable) -> np.ndarray:
     """``scipy.ndimage.{minimum,maximum}_filter1d(values, size)`` (mode 'reflect', origin 0)."""
     left = size // 2
     right = size - 1 - left
-    padded = np.concatenate([values[:left][::-1], values, values[len(values) - right:][::-1]])
+    padded = np.concatenate([values[:left][::-1], values, values[len(values) - right :][::-1]])
     return fn(np.lib.stride_tricks.sliding_window_view(padded, size), axis=1)
 
 
 def validate_signal(
-    t: np.ndarray, y: np.ndarray, t_ref: np.ndarray, y_ref: np.ndarray,
-    num: int = BAND_POINTS, dx: int = BAND_SAMPLES, dy: float = BAND_FRACTION,
+    t: np.ndarray,
+    y: np.ndarray,
+    t_ref: np.ndarray,
+    y_ref: np.ndarray,
+    num: int = BAND_POINTS,
+    dx: int = BAND_SAMPLES,
+    dy: float = BAND_FRACTION,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Band around ``y_ref`` and the mask of ``y`` samples outside it (``fmpy.util.validate_signal``)."""
     t_ref = np.array(t_ref, dtype=np.float64)
@@ -317,10 +355,14 @@ def validate_result(result: np.ndarray, reference: np.ndarray) -> list[SignalChe
         y_ref = np.asarray(reference[name], dtype=np.float64)
         _, _, _, outside = validate_signal(t, y, t_ref, y_ref)
         deviation = np.abs(np.interp(t_ref, t, y) - y_ref)
-        checks.append(SignalCheck(
-            name, float(np.count_nonzero(outside)) / len(outside),
-            float(np.max(deviation)), float(np.ptp(y_ref)),
-        ))
+        checks.append(
+            SignalCheck(
+                name,
+                float(np.count_nonzero(outside)) / len(outside),
+                float(np.max(deviation)),
+                float(np.ptp(y_ref)),
+            )
+        )
     return checks
 
 
@@ -382,13 +424,22 @@ def generate_model(fmu: Path, case: Case, model_dir: Path, copy_fmu: bool = Fals
     # Simulate from the files as written, exactly as an importer would.
     result = simulate(fmu, read_csv_as_input(paths["in"], md), opts, list(case.outputs))
     write_csv(paths["ref"], result)
-    paths["readme"].write_text(README_TEMPLATE.format(
-        model=case.model, fmpy_version=fmpy.__version__, guid=md.guid,
-        inputs=", ".join(f"`{n}`" for n in inputs.dtype.names[1:]),
-        outputs=", ".join(f"`{n}`" for n in case.outputs),
-        n_in=len(inputs), n_ref=len(result), start=opts["StartTime"], stop=opts["StopTime"],
-        step=opts["StepSize"], rtol=opts["RelTol"], summary=case.summary,
-    ))
+    paths["readme"].write_text(
+        README_TEMPLATE.format(
+            model=case.model,
+            fmpy_version=fmpy.__version__,
+            guid=md.guid,
+            inputs=", ".join(f"`{n}`" for n in inputs.dtype.names[1:]),
+            outputs=", ".join(f"`{n}`" for n in case.outputs),
+            n_in=len(inputs),
+            n_ref=len(result),
+            start=opts["StartTime"],
+            stop=opts["StopTime"],
+            step=opts["StepSize"],
+            rtol=opts["RelTol"],
+            summary=case.summary,
+        )
+    )
     if copy_fmu:
         paths["fmu"] = model_dir / f"{case.model}.fmu"
         shutil.copyfile(fmu, paths["fmu"])
@@ -427,9 +478,14 @@ def check_model(fmu: Path, model_dir: Path, model: str) -> list[SignalCheck]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--fmu-dir", type=Path, default=Path(os.environ.get("AUV_FMU_DIR", REPO / "build" / "fmu")))
-    parser.add_argument("--out", type=Path, default=HERE, help="where <Model>/ folders go (default: interop/cross_check)")
-    parser.add_argument("--layout", action="store_true",
-                        help="full cross-check tree fmus/2.0/cs/linux64/<tool>/<version>/<Model>/ with the .fmu")
+    parser.add_argument(
+        "--out", type=Path, default=HERE, help="where <Model>/ folders go (default: interop/cross_check)"
+    )
+    parser.add_argument(
+        "--layout",
+        action="store_true",
+        help="full cross-check tree fmus/2.0/cs/linux64/<tool>/<version>/<Model>/ with the .fmu",
+    )
     parser.add_argument("--check", action="store_true", help="re-simulate and compare instead of generating")
     parser.add_argument("models", nargs="*", default=list(CASES))
     args = parser.parse_args(argv)
@@ -447,9 +503,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.check:
             for c in check_model(fmu, model_dir, model):
                 failed |= not c.passed
-                print(f"{model}.{c.name}: {100 * c.outside_fraction:.1f} % outside the band, "
-                      f"max |deviation| {c.max_deviation:.3g} (range {c.signal_range:.3g}) "
-                      f"{'passed' if c.passed else 'FAILED'}")
+                print(
+                    f"{model}.{c.name}: {100 * c.outside_fraction:.1f} % outside the band, "
+                    f"max |deviation| {c.max_deviation:.3g} (range {c.signal_range:.3g}) "
+                    f"{'passed' if c.passed else 'FAILED'}"
+                )
         else:
             paths = generate_model(fmu, case, model_dir, copy_fmu=args.layout)
             for p in paths.values():

@@ -79,10 +79,10 @@ LIBCOSIM_TOLERANCE_RAD: float = 1e-12
 
 #: FMPy's SSP master: largest |heading difference| to the master (deg) over
 #: the windows ``t >= start``: the zero-input first step kicks the loop, the
-#: kick decays with the closed-loop dynamics (response time ~10 s). Measured:
-#: 0.133 / 0.079 / below 0.01 deg. The 12 s window holds more of it since the
-#: controller sees the kick as an 8 deg manoeuvre (its inactive laws follow the
-#: vehicle until it holds), so ADRC takes over at 12 s from another state.
+#: kick decays with the closed-loop dynamics (the measured differences are in
+#: interop/README.md). The 12 s window holds more of it since the controller
+#: sees the kick as an 8 deg manoeuvre (its inactive laws follow the vehicle
+#: until it holds), so ADRC takes over at 12 s from another state.
 FMPY_TOLERANCES_DEG: dict[float, float] = {0.0: 0.3, 12.0: 0.1, 30.0: 0.01}
 
 #: Switch times may differ by at most this much (s) where the trajectory is
@@ -214,8 +214,12 @@ def run_fmpy_ssp(
     if sea_state is not None:
         inputs[system_files.SEA_STATE_CONNECTOR] = lambda t: sea_state(t + STEP_SIZE)
     rows = simulate_ssp(
-        str(ssp), start_time=0.0, stop_time=stop_time, step_size=STEP_SIZE,
-        parameter_set=fmpy_parameter_set(ssp), input=inputs,
+        str(ssp),
+        start_time=0.0,
+        stop_time=stop_time,
+        step_size=STEP_SIZE,
+        parameter_set=fmpy_parameter_set(ssp),
+        input=inputs,
     )
     steps = np.rint(rows["time"] / STEP_SIZE).astype(np.int64) + 1
     names = rows.dtype.names or ()
@@ -264,7 +268,9 @@ def open_libcosim_osp(config: Path):
 
 
 def run_libcosim(
-    execution, tool: str, scenario: Path | None = system_files.SCENARIO_FILE,
+    execution,
+    tool: str,
+    scenario: Path | None = system_files.SCENARIO_FILE,
     stop_time: float = paper.FUSED_DURATION,
 ) -> Trace:
     """Run a libcosim execution to ``stop_time`` with ``scenario`` loaded at t = 0.
@@ -308,8 +314,11 @@ def run_libcosim(
     steps = None
     for c, v in RECORDED:
         ref, kind = variables[(c, v)]
-        get = (observer.time_series_real_samples if kind == CosimVariableType.REAL
-               else observer.time_series_integer_samples)
+        get = (
+            observer.time_series_real_samples
+            if kind == CosimVariableType.REAL
+            else observer.time_series_integer_samples
+        )
         # libcosimpy trims a result by the number of zero step numbers, which
         # counts step 0 as "empty": fetch step 0 and steps 1..N separately.
         t0, s0, x0 = get(slaves[c], ref, from_step=0, sample_count=2)
@@ -396,16 +405,17 @@ def run_all(out_dir: Path | None = None) -> tuple[Trace, list[Trace]]:
 def format_report(master: Trace, runs: Sequence[Trace]) -> str:
     lines = [
         "fused scenario, strategy 0 (fusion), seed 1, h = 0.01 s; heading vs our master (deg)",
-        "master switches: "
-        + ", ".join(f"{s.before}->{s.after} at {s.time:.2f} s" for s in switches(master)),
-        f"{'tool':<14}{'samples':>8}" + "".join(f"{f'max t>={w:g}s':>14}" for w in FMPY_TOLERANCES_DEG)
+        "master switches: " + ", ".join(f"{s.before}->{s.after} at {s.time:.2f} s" for s in switches(master)),
+        f"{'tool':<14}{'samples':>8}"
+        + "".join(f"{f'max t>={w:g}s':>14}" for w in FMPY_TOLERANCES_DEG)
         + "  switches (strategy 1 PID, 2 ADRC, 3 FOADRC)",
     ]
     for run in runs:
         a = compare(run, master)
         sw = ", ".join(f"{s.before}->{s.after} at {s.time:.2f} s" for s in a.switches)
         lines.append(
-            f"{a.tool:<14}{a.samples:>8}" + "".join(f"{a.max_heading_diff_deg[w]:>14.3g}" for w in FMPY_TOLERANCES_DEG)
+            f"{a.tool:<14}{a.samples:>8}"
+            + "".join(f"{a.max_heading_diff_deg[w]:>14.3g}" for w in FMPY_TOLERANCES_DEG)
             + f"  {sw} (switch_count {a.final_switch_count})"
         )
     return "\n".join(lines)
@@ -413,8 +423,12 @@ def format_report(master: Trace, runs: Sequence[Trace]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", type=Path, default=system_files.DEFAULT_OUT_DIR,
-                        help="where to build the .ssp files (default: build/ssp)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=system_files.DEFAULT_OUT_DIR,
+        help="where to build the .ssp files (default: build/ssp)",
+    )
     args = parser.parse_args(argv)
     master, runs = run_all(args.out)
     print(format_report(master, runs))

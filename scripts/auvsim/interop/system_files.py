@@ -195,10 +195,13 @@ def main(argv: list[str] | None = None) -> int:
             "sea_state input, for fmpy.ssp.simulate_ssp). Run them with .venv/bin/auvsim-run-interop."
         ),
     )
-    parser.add_argument("--fmu-dir", type=Path, default=None,
-                        help="directory of the built .fmu files (default: build/fmu or $AUV_FMU_DIR)")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT_DIR,
-                        help="output directory (default: build/ssp)")
+    parser.add_argument(
+        "--fmu-dir",
+        type=Path,
+        default=None,
+        help="directory of the built .fmu files (default: build/fmu or $AUV_FMU_DIR)",
+    )
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT_DIR, help="output directory (default: build/ssp)")
     args = parser.parse_args(argv)
     try:
         archives = build_ssp(args.out, args.fmu_dir)

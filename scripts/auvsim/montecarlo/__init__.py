@@ -76,8 +76,12 @@ def row(spec: RunSpec, outcome: Outcome) -> dict[str, Any]:
     """A run's row: identity, grid point, metrics (NaN and the error text for
     a failed run), wall seconds and the worker's process id."""
     out: dict[str, Any] = {
-        "index": spec.index, "scenario": spec.scenario, "sea_state": spec.sea_state,
-        "strategy": spec.strategy, "seed": spec.seed, **dict(spec.grid),
+        "index": spec.index,
+        "scenario": spec.scenario,
+        "sea_state": spec.sea_state,
+        "strategy": spec.strategy,
+        "seed": spec.seed,
+        **dict(spec.grid),
     }
     if isinstance(outcome.value, RunFailure):
         out["error"] = outcome.value.error
@@ -102,15 +106,43 @@ def run_montecarlo(
     with their error; the campaign goes on."""
     jobs = [Job(_experiment, _metrics, spec, spec.seed) for spec in specs]
     report = None if on_row is None else (lambda i, outcome: on_row(row(specs[i], outcome)))
-    result = run_campaign(jobs, plant_fmu, controller_fmu, backend or DaskCluster(), contain_failures=True,
-                          progress=progress, on_outcome=report)
+    result = run_campaign(
+        jobs,
+        plant_fmu,
+        controller_fmu,
+        backend or DaskCluster(),
+        contain_failures=True,
+        progress=progress,
+        on_outcome=report,
+    )
     rows = [row(spec, outcome) for spec, outcome in zip(specs, result.outcomes)]
     return rows, result
 
 
 __all__ = [
-    "FUSED_SEA_STATE", "GRID_PREFIXES", "HOLD_DURATION", "SCENARIOS", "STRATEGIES", "TABLE_METRICS", "Interval",
-    "RunSpec", "build_experiment", "build_jobs", "check_grid", "grid_points", "group_key", "load_grid",
-    "metric_names", "plot_boxplots", "results_table", "row", "run_metrics", "run_montecarlo", "split_grid",
-    "summarise", "t975", "write_csv", "write_parquet",
+    "FUSED_SEA_STATE",
+    "GRID_PREFIXES",
+    "HOLD_DURATION",
+    "SCENARIOS",
+    "STRATEGIES",
+    "TABLE_METRICS",
+    "Interval",
+    "RunSpec",
+    "build_experiment",
+    "build_jobs",
+    "check_grid",
+    "grid_points",
+    "group_key",
+    "load_grid",
+    "metric_names",
+    "plot_boxplots",
+    "results_table",
+    "row",
+    "run_metrics",
+    "run_montecarlo",
+    "split_grid",
+    "summarise",
+    "t975",
+    "write_csv",
+    "write_parquet",
 ]

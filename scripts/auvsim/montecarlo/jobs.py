@@ -62,8 +62,9 @@ def build_experiment(
             if code not in named:
                 exp = dataclasses.replace(exp, sea_state=((0.0, code),))
         else:
-            exp = dataclasses.replace(experiment(Case("fused", strategy), seed), sea_state=((0.0, code),),
-                                      stop_time=HOLD_DURATION)
+            exp = dataclasses.replace(
+                experiment(Case("fused", strategy), seed), sea_state=((0.0, code),), stop_time=HOLD_DURATION
+            )
     else:
         raise ValueError(f"unknown scenario {scenario!r}; choose from {', '.join(SCENARIOS)}")
     plant, controller = split_grid(grid or {})
@@ -82,9 +83,9 @@ def split_grid(point: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]
     controller: dict[str, Any] = {}
     for name, value in point.items():
         if name.startswith("plant."):
-            plant[name[len("plant."):]] = value
+            plant[name[len("plant.") :]] = value
         elif name.startswith("controller."):
-            controller[name[len("controller."):]] = value
+            controller[name[len("controller.") :]] = value
         else:
             raise ValueError(f"grid parameter {name!r} must start with 'controller.' or 'plant.'")
     return plant, controller
@@ -133,10 +134,12 @@ def check_grid(grid: Mapping[str, Sequence[Any]], plant_fmu: str | Path, control
         declared[prefix] = {v.name for v in md.modelVariables if v.causality in ("parameter", "input")}
     for name in grid:
         prefix = next(p for p in GRID_PREFIXES if name.startswith(p))
-        if name[len(prefix):] not in declared[prefix]:
+        if name[len(prefix) :] not in declared[prefix]:
             known = ", ".join(sorted(declared[prefix]))
-            raise ValueError(f"grid parameter {name!r}: the {prefix[:-1]} FMU has no parameter or input "
-                             f"{name[len(prefix):]!r}; known: {known}")
+            raise ValueError(
+                f"grid parameter {name!r}: the {prefix[:-1]} FMU has no parameter or input "
+                f"{name[len(prefix) :]!r}; known: {known}"
+            )
 
 
 def grid_points(grid: Mapping[str, Sequence[Any]]) -> list[tuple[tuple[str, Any], ...]]:

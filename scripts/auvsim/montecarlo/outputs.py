@@ -19,8 +19,12 @@ def _fmt(x: float) -> str:
     return f"{x:.3g}" if abs(x) < 1000 else f"{x:.0f}"
 
 
-def results_table(summary: Mapping[tuple[Any, ...], Mapping[str, Interval]], grid_names: Sequence[str],
-                  metrics_shown: Sequence[str] | None = None, percentiles: bool = False) -> str:
+def results_table(
+    summary: Mapping[tuple[Any, ...], Mapping[str, Interval]],
+    grid_names: Sequence[str],
+    metrics_shown: Sequence[str] | None = None,
+    percentiles: bool = False,
+) -> str:
     """A Markdown table: one row per group, one column per metric, cells
     ``mean [95 % CI of the mean]`` (or ``[2.5 %, 97.5 %]`` percentiles of the runs)."""
     if not summary:
@@ -79,9 +83,13 @@ def write_parquet(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
     return path
 
 
-def plot_boxplots(rows: Sequence[Mapping[str, Any]], grid_names: Sequence[str], path: Path,
-                  metrics_shown: Sequence[str] = ("sse_peak_deg", "sse_mean_abs_deg", "rmse_deg", "switches"),
-                  title: str = "") -> Path:
+def plot_boxplots(
+    rows: Sequence[Mapping[str, Any]],
+    grid_names: Sequence[str],
+    path: Path,
+    metrics_shown: Sequence[str] = ("sse_peak_deg", "sse_mean_abs_deg", "rmse_deg", "switches"),
+    title: str = "",
+) -> Path:
     """One PNG: a box plot per metric, one box per group (strategy, sea state, grid point)."""
     import matplotlib
 
@@ -112,7 +120,7 @@ def plot_boxplots(rows: Sequence[Mapping[str, Any]], grid_names: Sequence[str], 
         ax.set_title(metric)
         ax.grid(True, axis="y", alpha=0.4)
         ax.tick_params(axis="x", labelsize=8)
-    for ax in list(axes.flat)[len(shown):]:
+    for ax in list(axes.flat)[len(shown) :]:
         ax.set_visible(False)
     if title:
         fig.suptitle(title)

@@ -13,14 +13,48 @@ import numpy as np
 
 #: Metrics reported in the results table, in order (all are in the CSV).
 TABLE_METRICS: tuple[str, ...] = (
-    "sse_peak_deg", "sse_mean_abs_deg", "sse_rms_deg", "rmse_deg", "switches", "response_time_s",
+    "sse_peak_deg",
+    "sse_mean_abs_deg",
+    "sse_rms_deg",
+    "rmse_deg",
+    "switches",
+    "response_time_s",
 )
 
 
 #: Two-sided 95 % Student t quantiles t_{0.975, df} for df = 1..30.
-_T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
-         2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
-         2.045, 2.042)
+_T975 = (
+    12.706,
+    4.303,
+    3.182,
+    2.776,
+    2.571,
+    2.447,
+    2.365,
+    2.306,
+    2.262,
+    2.228,
+    2.201,
+    2.179,
+    2.160,
+    2.145,
+    2.131,
+    2.120,
+    2.110,
+    2.101,
+    2.093,
+    2.086,
+    2.080,
+    2.074,
+    2.069,
+    2.064,
+    2.060,
+    2.056,
+    2.052,
+    2.048,
+    2.045,
+    2.042,
+)
 
 
 def t975(df: int) -> float:
@@ -71,12 +105,15 @@ def metric_names(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     return ordered + [m for m in seen if m not in ordered]
 
 
-def summarise(rows: Sequence[Mapping[str, Any]], grid_names: Sequence[str]) -> dict[tuple[Any, ...], dict[str, Interval]]:
+def summarise(
+    rows: Sequence[Mapping[str, Any]], grid_names: Sequence[str]
+) -> dict[tuple[Any, ...], dict[str, Interval]]:
     """Per group (scenario, sea state, strategy, grid point): an :class:`Interval` per metric."""
     names = metric_names(rows)
     groups: dict[tuple[Any, ...], list[Mapping[str, Any]]] = {}
     for row in rows:
         if not row.get("error"):
             groups.setdefault(group_key(row, grid_names), []).append(row)
-    return {key: {m: Interval.of(r.get(m, math.nan) for r in members) for m in names}
-            for key, members in groups.items()}
+    return {
+        key: {m: Interval.of(r.get(m, math.nan) for r in members) for m in names} for key, members in groups.items()
+    }

@@ -46,8 +46,14 @@ def run_campaign(
     and return their outcomes in job order. ``on_outcome(index, outcome)`` is
     called as each job completes, in completion order."""
     chosen = backend if backend is not None else ProcessPool()
-    return chosen.run(list(jobs), str(plant_fmu), str(controller_fmu), contain_failures=contain_failures,
-                      progress=progress, on_outcome=on_outcome)
+    return chosen.run(
+        list(jobs),
+        str(plant_fmu),
+        str(controller_fmu),
+        contain_failures=contain_failures,
+        progress=progress,
+        on_outcome=on_outcome,
+    )
 
 
 def run_jobs(
@@ -71,6 +77,15 @@ def run_jobs(
 
 
 __all__ = [
-    "Backend", "CampaignResult", "ClosedLoopCache", "DaskCluster", "FmuRef", "Job", "Outcome", "ProcessPool",
-    "RunFailure", "run_campaign", "run_jobs",
+    "Backend",
+    "CampaignResult",
+    "ClosedLoopCache",
+    "DaskCluster",
+    "FmuRef",
+    "Job",
+    "Outcome",
+    "ProcessPool",
+    "RunFailure",
+    "run_campaign",
+    "run_jobs",
 ]

@@ -15,8 +15,14 @@ from typing import Any
 from .worker import CampaignResult, ClosedLoopCache, FmuRef, Job, Outcome, execute, fmu_path
 
 
-def run_batch(jobs: Sequence[Job], plant: str | FmuRef, controller: str | FmuRef, contain_failures: bool,
-              plant_data: bytes | None = None, controller_data: bytes | None = None) -> list[Outcome]:
+def run_batch(
+    jobs: Sequence[Job],
+    plant: str | FmuRef,
+    controller: str | FmuRef,
+    contain_failures: bool,
+    plant_data: bytes | None = None,
+    controller_data: bytes | None = None,
+) -> list[Outcome]:
     """:func:`~.worker.execute` for each of `jobs` (one Dask task)."""
     plant_fmu, controller_fmu = fmu_path(plant, plant_data), fmu_path(controller, controller_data)
     return [execute(job, plant_fmu, controller_fmu, contain_failures) for job in jobs]
@@ -51,14 +57,21 @@ class DaskCluster:
     scheduler: str | None = None
     batch: int | None = None
 
-    def run(self, jobs: Sequence[Job], plant_fmu: str, controller_fmu: str, *, contain_failures: bool,
-            progress: bool, on_outcome: Callable[[int, Outcome], None] | None) -> CampaignResult:
+    def run(
+        self,
+        jobs: Sequence[Job],
+        plant_fmu: str,
+        controller_fmu: str,
+        *,
+        contain_failures: bool,
+        progress: bool,
+        on_outcome: Callable[[int, Outcome], None] | None,
+    ) -> CampaignResult:
         from distributed import Client, LocalCluster, as_completed
 
         cluster = None
         if self.scheduler is None:
-            cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+            cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
         else:
             client = Client(self.scheduler)
@@ -91,8 +104,10 @@ class DaskCluster:
                 bar = tqdm(total=len(jobs), desc="co-simulations", unit="run", smoothing=0.05)
             outcomes: list[Outcome | None] = [None] * len(jobs)
             start = time.perf_counter()
-            futures = {client.submit(run_batch, jobs[i:i + size], plant, controller, contain_failures, *data,
-                                     pure=False): i for i in starts}
+            futures = {
+                client.submit(run_batch, jobs[i : i + size], plant, controller, contain_failures, *data, pure=False): i
+                for i in starts
+            }
             for future, batch_outcomes in as_completed(futures, with_results=True):
                 first = futures[future]
                 for offset, outcome in enumerate(batch_outcomes):

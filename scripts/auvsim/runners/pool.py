@@ -33,8 +33,16 @@ class ProcessPool:
 
     workers: int | None = None
 
-    def run(self, jobs: Sequence[Job], plant_fmu: str, controller_fmu: str, *, contain_failures: bool,
-            progress: bool, on_outcome: Callable[[int, Outcome], None] | None) -> CampaignResult:
+    def run(
+        self,
+        jobs: Sequence[Job],
+        plant_fmu: str,
+        controller_fmu: str,
+        *,
+        contain_failures: bool,
+        progress: bool,
+        on_outcome: Callable[[int, Outcome], None] | None,
+    ) -> CampaignResult:
         workers = self.workers or min(len(jobs), os.cpu_count() or 1) or 1
         # Small chunks: a run costs milliseconds to a second, so the last chunk
         # decides how long one worker waits for the others at the end.
@@ -56,5 +64,6 @@ class ProcessPool:
                 outcomes.append(outcome)
                 if on_outcome is not None:
                     on_outcome(index, outcome)
-        return CampaignResult(outcomes, time.perf_counter() - start, workers, workers,
-                              {"batch": chunk, "tasks": -(-len(jobs) // chunk)})
+        return CampaignResult(
+            outcomes, time.perf_counter() - start, workers, workers, {"batch": chunk, "tasks": -(-len(jobs) // chunk)}
+        )

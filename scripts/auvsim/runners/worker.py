@@ -102,8 +102,16 @@ class CampaignResult:
 class Backend(Protocol):
     """Where a campaign's jobs run (:class:`~.pool.ProcessPool`, :class:`~.dask_cluster.DaskCluster`)."""
 
-    def run(self, jobs: Sequence[Job], plant_fmu: str, controller_fmu: str, *, contain_failures: bool,
-            progress: bool, on_outcome: Callable[[int, Outcome], None] | None) -> CampaignResult: ...
+    def run(
+        self,
+        jobs: Sequence[Job],
+        plant_fmu: str,
+        controller_fmu: str,
+        *,
+        contain_failures: bool,
+        progress: bool,
+        on_outcome: Callable[[int, Outcome], None] | None,
+    ) -> CampaignResult: ...
 
 
 class ClosedLoopCache(WorkerPlugin):
