@@ -86,7 +86,7 @@ def test_fused_scenario_is_bit_identical(fmu_pair: tuple[Path, Path]) -> None:
 def test_step_at_sea_state_3_back_to_back_is_bit_identical(fmu_pair: tuple[Path, Path]) -> None:
     """ADRC, 8 deg step from 0 at sea state 3 for 60 s, twice in one pair:
     after fmi2Reset the unchanged sea-state code must be set again."""
-    experiment, _ = step_experiment(step_deg=8.0, duration=60.0, strategy=2, sea_state=3, disturbance_free=False)
+    experiment, _ = step_experiment(step_deg=8.0, duration=60.0, strategy="ADRC", sea_state=3, disturbance_free=False)
     python, compiled, _ = run_both(fmu_pair, experiment, experiment)
     for a, b in zip(python, compiled):
         assert_bit_identical(a, b)
@@ -109,7 +109,7 @@ def test_controller_not_told_the_sea_state_is_bit_identical(fmu_pair: tuple[Path
 
 
 def test_identity_map_file_runs_compiled(fmu_pair: tuple[Path, Path]) -> None:
-    experiment, _ = step_experiment(step_deg=8.0, duration=10.0, strategy=1)
+    experiment, _ = step_experiment(step_deg=8.0, duration=10.0, strategy="PID")
     with ClosedLoop(*fmu_pair, connection_map=IDENTITY_MAP) as loop:
         assert loop.compiled_unavailable == ""
         result = loop.run(experiment)
@@ -120,7 +120,7 @@ def test_identity_map_file_runs_compiled(fmu_pair: tuple[Path, Path]) -> None:
 
 
 def test_a_converting_connection_map_falls_back_to_python(nomoto_fmu: Path, controller_fmu: Path) -> None:
-    experiment, _ = step_experiment(step_deg=8.0, duration=10.0, strategy=0)
+    experiment, _ = step_experiment(step_deg=8.0, duration=10.0, strategy="fusion")
     results = {}
     for loop in ("python", "compiled"):
         with ClosedLoop(nomoto_fmu, controller_fmu, connection_map=NOMOTO_MAP, loop=loop) as closed_loop:

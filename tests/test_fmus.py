@@ -19,7 +19,8 @@ from auvsim.cosim import ClosedLoop, CoSimResult, CoSimulationError, Experiment,
 from auvsim.angles import heading_error_deg, ssa
 from auvsim.metrics import relative_heading, step_response_metrics
 from auvsim.profiles import StepReference
-from auvsim.scenarios import STRATEGY_PID, step_experiment
+from auvsim.scenarios import step_experiment
+from auvsim.strategies import CODES
 
 TWO_PI = 2.0 * math.pi
 
@@ -85,7 +86,7 @@ def test_controller_alone_rudder_sign_matches_error(
         stop_time=2.0,
         output_interval=0.01,
         input=signals,
-        start_values={"strategy": STRATEGY_PID},
+        start_values={"strategy": CODES["PID"]},
         output=["rudder_command", "heading_error", "active_strategy"],
     )
     expected_error = float(heading_error_deg(math.radians(reference_deg), math.radians(heading_deg)))
@@ -131,7 +132,7 @@ def test_plant_outputs_in_initialization_mode_reflect_initial_heading(plant_fmu:
 @pytest.fixture(scope="module")
 def pid_step(fmu_pair: tuple[Path, Path]) -> tuple[CoSimResult, StepReference]:
     """The disturbance-free 8 deg PID step, 60 s, h = 0.01 s."""
-    experiment, reference = step_experiment(step_deg=8.0, duration=60.0, strategy=STRATEGY_PID)
+    experiment, reference = step_experiment(step_deg=8.0, duration=60.0, strategy="PID")
     return simulate_closed_loop(experiment, *fmu_pair), reference
 
 
@@ -182,7 +183,7 @@ def _run_heading_change(
     fmu_pair: tuple[Path, Path], initial_deg: float, step_deg: float, duration: float
 ) -> tuple[CoSimResult, StepReference]:
     experiment, reference = step_experiment(
-        step_deg=step_deg, duration=duration, initial_heading_deg=initial_deg, strategy=STRATEGY_PID
+        step_deg=step_deg, duration=duration, initial_heading_deg=initial_deg, strategy="PID"
     )
     return simulate_closed_loop(experiment, *fmu_pair), reference
 

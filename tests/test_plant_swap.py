@@ -128,10 +128,10 @@ def test_a_plant_that_does_not_fit_the_map_is_refused_before_running(
 # ------------------------------------------------------ the controller, unchanged
 
 
-@pytest.mark.parametrize("strategy", [0, 1, 2, 3])
-def test_controller_holds_the_8_degree_step_on_the_swapped_plant(swapped: ClosedLoop, strategy: int) -> None:
-    """The paper's 8 deg step, no waves (the Nomoto plant has none); strategy 0 is
-    the controller as shipped (fusion; PID at sea state 0)."""
+@pytest.mark.parametrize("strategy", ["fusion", "PID", "ADRC", "FOADRC"])
+def test_controller_holds_the_8_degree_step_on_the_swapped_plant(swapped: ClosedLoop, strategy: str) -> None:
+    """The paper's 8 deg step, no waves (the Nomoto plant has none); the fusion is
+    the controller as shipped (PID at sea state 0)."""
     experiment, _ = step_experiment(step_deg=8.0, duration=60.0, strategy=strategy)
     result = swapped.run(experiment)
     e = error_deg(result)
@@ -174,7 +174,7 @@ def test_controller_holds_300_degrees_on_the_swapped_plant(swapped: ClosedLoop, 
 
 def test_converted_initial_heading_and_a_step_across_360(swapped: ClosedLoop) -> None:
     """``initial_heading`` (rad) reaches the vendor as InitialHeadingDeg; 355 -> 3 deg crosses 360 upwards."""
-    experiment, _ = step_experiment(step_deg=8.0, duration=60.0, initial_heading_deg=355.0, strategy=0)
+    experiment, _ = step_experiment(step_deg=8.0, duration=60.0, initial_heading_deg=355.0, strategy="fusion")
     result = swapped.run(experiment)
     assert result["plant.HeadingDeg"][0] == pytest.approx(355.0, abs=1e-9)
     e = error_deg(result)
@@ -218,7 +218,7 @@ def test_offset_and_sign_conversions_in_the_loop(nomoto_fmu: Path, controller_fm
     spec["parameters"]["initial_heading"].update(scale=deg, offset=90.0)
     spec["inputs"]["rudder_command"] = {"variable": "RudderAngleDeg", "unit": "deg", "scale": -deg}
     spec["fixed_parameters"]["NomotoGain"] = -K
-    experiment, _ = step_experiment(step_deg=8.0, duration=60.0, strategy=0)
+    experiment, _ = step_experiment(step_deg=8.0, duration=60.0, strategy="fusion")
     result = simulate_closed_loop(experiment, nomoto_fmu, controller_fmu, connection_map=connection_map_from_dict(spec))
     raw = result["plant.HeadingDeg"]
     assert raw[0] == pytest.approx(90.0, abs=1e-9) and raw[-1] == pytest.approx(98.0, abs=0.01)

@@ -25,19 +25,18 @@ steady window.
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from . import paper, strategies
+from . import paper
 from .angles import ssa_deg
 from .cosim import CoSimResult, Experiment
-from .profiles import StepReference
 from .runners import run_jobs
-from .scenarios import NO_DISTURBANCE_PLANT_PARAMETERS
+from .scenarios import hold_experiment, step_experiment
+from .slave import ScalarValue
 
 #: Sea-state code of each step scenario.
 SCENARIO_CODES: dict[str, int] = {"no_disturbance": 0, "ss1": 1, "ss3": 3, "ss4": 4}
@@ -168,30 +167,39 @@ def switching_variant_cases() -> list[Case]:
 def experiment(case: Case, seed: int, calibration: Mapping[str, float] | None = None) -> Experiment:
     """The co-simulation of `case` with plant seed `seed`; `calibration`
     replaces the values of :data:`CALIBRATION` (scripts/calibrate_wave_gain.py)."""
-    controller = {
-        "strategy": strategies.CODES[case.strategy],
-        **(SWITCHING_VARIANTS[case.variant] if case.variant else {}),
-    }
-    plant = {"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()}, **(calibration or {})}
-    step = math.radians(paper.STEP_DEG)
+    variant = SWITCHING_VARIANTS[case.variant] if case.variant else {}
+    plant = plant_parameters(seed, calibration)
     if case.scenario == "fused":
-        return Experiment(
-            stop_time=paper.FUSED_DURATION,
-            reference=step,
-            sea_state=paper.FUSED_SCHEDULE,
-            plant_parameters={**plant, "initial_heading": step},
-            controller_parameters=controller,
+        return hold_experiment(
+            paper.STEP_DEG, paper.FUSED_SCHEDULE, paper.FUSED_DURATION, case.strategy, plant, variant
         )
-    code = SCENARIO_CODES[case.scenario]
-    quiet = NO_DISTURBANCE_PLANT_PARAMETERS if code == 0 else {}
-    return Experiment(
-        stop_time=STEP_DURATION,
-        reference=StepReference(initial=0.0, step=step),
-        sea_state=((0.0, code),),
+    return paper_step(SCENARIO_CODES[case.scenario], case.strategy, plant, variant)
+
+
+def plant_parameters(seed: int, calibration: Mapping[str, float] | None = None) -> dict[str, float]:
+    """The plant parameters of every paper run: the seed and the calibration
+    (:data:`CALIBRATION`, with the values of `calibration` instead)."""
+    return {"seed": seed, **{name: value for name, (value, _) in CALIBRATION.items()}, **(calibration or {})}
+
+
+def paper_step(
+    code: int,
+    strategy: str,
+    plant: Mapping[str, ScalarValue],
+    controller: Mapping[str, ScalarValue] | None = None,
+) -> Experiment:
+    """The paper's 8 deg step from rest at sea-state code `code`, 60 s; code 0
+    also switches the current and the sensor noise off (no disturbance)."""
+    experiment, _ = step_experiment(
+        paper.STEP_DEG,
+        STEP_DURATION,
+        strategy=strategy,
+        sea_state=code,
+        disturbance_free=code == 0,
         plant_parameters=plant,
         controller_parameters=controller,
-        plant_parameters_if_declared=quiet,
     )
+    return experiment
 
 
 def record(case: Case, seed: int, result: CoSimResult) -> RunRecord:

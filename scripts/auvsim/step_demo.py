@@ -23,7 +23,8 @@ from .cosim import DEFAULT_STEP_SIZE, CoSimulationError, simulate_closed_loop
 from .metrics import step_response_metrics
 from .paths import BUILD_COMMAND, controller_fmu_path, fmu_dir, plant_fmu_path, results_dir
 from .plotting import plot_step_response
-from .scenarios import PAPER_STEP_DEG, STRATEGY_PID, step_experiment
+from . import paper
+from .scenarios import step_experiment
 
 #: Name of the figure written into the output directory.
 FIGURE_NAME = "step_pid.png"
@@ -36,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Co-simulate a disturbance-free heading step with the PID strategy, "
         "print response time, overshoot and steady-state error, and plot it.",
     )
-    parser.add_argument("--step", type=float, default=PAPER_STEP_DEG, help="heading step in deg (default: %(default)s)")
+    parser.add_argument("--step", type=float, default=paper.STEP_DEG, help="heading step in deg (default: %(default)s)")
     parser.add_argument("--duration", type=float, default=60.0, help="simulated time in s (default: %(default)s)")
     parser.add_argument(
         "--comm-step", type=float, default=DEFAULT_STEP_SIZE, help="communication step in s (default: %(default)s)"
@@ -75,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         duration=args.duration,
         step_size=args.comm_step,
         initial_heading_deg=args.initial_heading,
-        strategy=STRATEGY_PID,
+        strategy="PID",
         sea_state=0,
         disturbance_free=True,
     )

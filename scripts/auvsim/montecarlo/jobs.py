@@ -4,7 +4,6 @@ files (:func:`load_grid`, checked against the FMUs by :func:`check_grid`)."""
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import json
 from collections.abc import Mapping, Sequence
@@ -12,7 +11,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..campaign import Case, experiment
+from .. import paper
+from ..campaign import paper_step, plant_parameters
+from ..scenarios import hold_experiment
 from ..cosim import Experiment
 from ..strategies import ALL as STRATEGIES
 
@@ -50,31 +51,19 @@ def build_experiment(
     """The experiment of one run: the campaign's scenario, then the grid point's parameters."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; choose from {', '.join(STRATEGIES)}")
-    if scenario == "fused":
-        exp = experiment(Case("fused", strategy), seed)
-    elif scenario in ("step", "hold"):
-        code = int(sea_state)
-        if not 0 <= code <= 9:
-            raise ValueError(f"sea state {code} is outside 0..9")
-        if scenario == "step":
-            named = {0: "no_disturbance", 1: "ss1", 3: "ss3", 4: "ss4"}
-            exp = experiment(Case(named.get(code, "ss1"), strategy), seed)
-            if code not in named:
-                exp = dataclasses.replace(exp, sea_state=((0.0, code),))
-        else:
-            exp = dataclasses.replace(
-                experiment(Case("fused", strategy), seed), sea_state=((0.0, code),), stop_time=HOLD_DURATION
-            )
-    else:
+    if scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {scenario!r}; choose from {', '.join(SCENARIOS)}")
-    plant, controller = split_grid(grid or {})
-    if plant or controller:
-        exp = dataclasses.replace(
-            exp,
-            plant_parameters={**exp.plant_parameters, **plant},
-            controller_parameters={**exp.controller_parameters, **controller},
-        )
-    return exp
+    plant_grid, controller = split_grid(grid or {})
+    plant = {**plant_parameters(seed), **plant_grid}
+    if scenario == "fused":
+        schedule = paper.FUSED_SCHEDULE
+        return hold_experiment(paper.STEP_DEG, schedule, paper.FUSED_DURATION, strategy, plant, controller)
+    code = int(sea_state)
+    if not 0 <= code <= 9:
+        raise ValueError(f"sea state {code} is outside 0..9")
+    if scenario == "step":
+        return paper_step(code, strategy, plant, controller)
+    return hold_experiment(paper.STEP_DEG, ((0.0, code),), HOLD_DURATION, strategy, plant, controller)
 
 
 def split_grid(point: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
