@@ -169,17 +169,6 @@ impl<'a> StateReader<'a> {
         Ok(())
     }
 
-    /// A length-prefixed run written by [`StateWriter::f64_slice`], of at most
-    /// `max_len` values (a bound against absurd length fields).
-    pub fn f64_vec(&mut self, what: &str, max_len: usize) -> Result<Vec<f64>, StateError> {
-        let n = self.u64(what)?;
-        let remaining = (self.bytes.len() - self.position) / 8;
-        if n > max_len as u64 || n > remaining as u64 {
-            return Err(StateError(format!("field '{what}' claims {n} values")));
-        }
-        (0..n).map(|_| self.f64(what)).collect()
-    }
-
     /// Error unless every byte was read.
     pub fn finish(&self) -> Result<(), StateError> {
         if self.position == self.bytes.len() {
@@ -191,6 +180,20 @@ impl<'a> StateReader<'a> {
             )))
         }
     }
+}
+
+/// A component's part of the serialized FMU state, written and read beside
+/// the component itself. A model saves its components in a fixed order and
+/// loads them in the same order.
+///
+/// `load` reads into a component already built for the instance's
+/// parameters (sizes such as a memory length come from them, not from the
+/// blob), checks every field, and recomputes what is derived. On an error
+/// the component may be partly overwritten: the core loads into a fresh
+/// model and discards it, so a refused blob never reaches the instance.
+pub trait Persist {
+    fn save(&self, w: &mut StateWriter);
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError>;
 }
 
 /// Wrap a payload in the frame.

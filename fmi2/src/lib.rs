@@ -38,7 +38,7 @@ pub mod loader;
 pub mod reliability;
 
 pub use export::EXPORTED_FUNCTIONS;
-pub use fmu_state::{StateError, StateReader, StateWriter};
+pub use fmu_state::{Persist, StateError, StateReader, StateWriter};
 pub use instance::Instance;
 pub use logger::{Category, Logger};
 pub use model::{DefaultExperiment, Model, Step, StepError, StepOutcome};

@@ -7,6 +7,8 @@
 //! overshoot; it can be switched off to run the paper's plain
 //! u = u0 - z3 / b0.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 use crate::eso::Eso;
 use crate::nlsef::Nlsef;
 use crate::td::TrackingDifferentiator;
@@ -81,5 +83,16 @@ impl Adrc {
             0.0
         };
         u0 + (feed_forward - eso.z3 - eso.known) / b0
+    }
+}
+
+/// The TD (the NLSEF has no state).
+impl Persist for Adrc {
+    fn save(&self, w: &mut StateWriter) {
+        self.td.save(w);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.td.load(r)
     }
 }

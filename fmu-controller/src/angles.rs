@@ -2,6 +2,8 @@
 //! angle, and laws run on an unwrapped heading so that a 300 deg reference and
 //! the 0/360 deg crossing need no special cases.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 use std::f64::consts::{PI, TAU};
 
 /// Smallest signed angle equivalent to `angle`, in (-pi, pi].
@@ -40,6 +42,17 @@ impl HeadingUnwrapper {
     /// the smallest signed error, so every law turns the short way round.
     pub fn target(&self, reference: f64) -> f64 {
         self.unwrapped + ssa(reference - self.unwrapped)
+    }
+}
+
+impl Persist for HeadingUnwrapper {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.unwrapped);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.unwrapped = r.finite_f64("unwrapped heading")?;
+        Ok(())
     }
 }
 

@@ -18,11 +18,9 @@ use crate::manoeuvre::{ManoeuvreDetector, ManoeuvreParams};
 use crate::pid::{Pid, PidGains};
 use crate::rate_filter::RateFilter;
 use crate::sea_state_estimator::{EstimatorParams, SeaStateEstimator};
-use crate::shadow::{
-    pid_command, CandidateLaw, DisturbanceObserver, LawParams, NominalModel, ShadowLoop,
-};
+use crate::shadow::{pid_command, DisturbanceObserver, LawParams, NominalModel, ShadowLoop};
 use crate::supervisor::{Observation, Supervisor, Switch, SwitchingParams, ADRC, FOADRC, PID};
-use crate::td::TrackingDifferentiator;
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 
 /// Strategy codes of the `strategy` parameter and the `active_strategy` output.
 pub mod strategy {
@@ -525,230 +523,121 @@ impl Controller {
     }
 }
 
-/// Reads a flat state vector in the order [`Controller::export_state`] wrote it.
-struct Cursor<'a> {
-    values: &'a [f64],
-    at: usize,
+impl Persist for RealLoop {
+    fn save(&self, w: &mut StateWriter) {
+        self.pid.save(w);
+        self.rate_filter.save(w);
+        self.eso.save(w);
+        self.adrc.save(w);
+        self.foadrc.save(w);
+        w.f64(self.applied);
+        self.disturbance.save(w);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.pid.load(r)?;
+        self.rate_filter.load(r)?;
+        self.eso.load(r)?;
+        self.adrc.load(r)?;
+        self.foadrc.load(r)?;
+        self.applied = r.finite_f64("applied rudder estimate")?;
+        self.disturbance.load(r)
+    }
 }
 
-impl Cursor<'_> {
-    fn next(&mut self) -> Result<f64, String> {
-        let v = *self
-            .values
-            .get(self.at)
-            .ok_or("controller state ends early")?;
-        self.at += 1;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(format!(
-                "controller state value {} is not finite",
-                self.at - 1
-            ))
+/// An `i32` field of the state inside `lo..=hi`.
+fn code_in(r: &mut StateReader<'_>, what: &str, lo: i32, hi: i32) -> Result<i32, StateError> {
+    let v = r.i32(what)?;
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(StateError(format!(
+            "field '{what}' = {v} is outside {lo}..{hi}"
+        )))
+    }
+}
+
+/// The outputs of the last sample (they are held between samples).
+impl Persist for ControllerOutputs {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.rudder_command);
+        w.i32(self.active_strategy);
+        w.f64(self.heading_error);
+        for cost in self.costs {
+            w.f64(cost);
         }
+        w.f64(self.disturbance_estimate);
+        w.i32(self.sea_state_used);
+        w.i32(self.switch_count);
+        w.f64(self.estimated_wave_height);
     }
 
-    fn slice(&mut self, n: usize) -> Result<&[f64], String> {
-        let end = self.at.checked_add(n).filter(|&e| e <= self.values.len());
-        let end = end.ok_or("controller state ends early")?;
-        let s = &self.values[self.at..end];
-        if s.iter().any(|v| !v.is_finite()) {
-            return Err("controller state holds a non-finite value".into());
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.rudder_command = r.finite_f64("rudder command")?;
+        self.active_strategy = code_in(r, "active strategy", PID, FOADRC)?;
+        self.heading_error = r.finite_f64("heading error")?;
+        for cost in self.costs.iter_mut() {
+            *cost = r.finite_f64("cost")?;
         }
-        self.at = end;
-        Ok(s)
-    }
-
-    fn fill(&mut self, out: &mut [f64]) -> Result<(), String> {
-        out.copy_from_slice(self.slice(out.len())?);
+        self.disturbance_estimate = r.finite_f64("disturbance estimate")?;
+        self.sea_state_used = code_in(r, "sea state used", -1, 9)?;
+        self.switch_count = code_in(r, "switch count", 0, i32::MAX)?;
+        self.estimated_wave_height = r.finite_f64("estimated wave height")?;
         Ok(())
     }
-
-    fn code(&mut self, lo: i32, hi: i32) -> Result<i32, String> {
-        let v = self.next()?;
-        if v.fract() != 0.0 || v < lo as f64 || v > hi as f64 {
-            return Err(format!("controller state code {v} is outside {lo}..{hi}"));
-        }
-        Ok(v as i32)
-    }
 }
 
-fn export_td(td: &TrackingDifferentiator, out: &mut Vec<f64>) {
-    out.extend([td.v1, td.v2, td.acceleration]);
-}
-
-fn import_td(td: &mut TrackingDifferentiator, c: &mut Cursor) -> Result<(), String> {
-    td.v1 = c.next()?;
-    td.v2 = c.next()?;
-    td.acceleration = c.next()?;
-    Ok(())
-}
-
-fn export_eso(eso: &Eso, out: &mut Vec<f64>) {
-    out.extend([eso.z1, eso.z2, eso.z3]);
-}
-
-fn import_eso(eso: &mut Eso, c: &mut Cursor) -> Result<(), String> {
-    eso.z1 = c.next()?;
-    eso.z2 = c.next()?;
-    eso.z3 = c.next()?;
-    Ok(())
-}
-
-fn export_foadrc(f: &Foadrc, out: &mut Vec<f64>) {
-    export_td(&f.td, out);
-    for op in [&f.integral, &f.derivative] {
-        let start = out.len();
-        out.resize(start + op.state_len(), 0.0);
-        op.save_state(&mut out[start..]);
-    }
-}
-
-fn import_foadrc(f: &mut Foadrc, c: &mut Cursor) -> Result<(), String> {
-    import_td(&mut f.td, c)?;
-    for op in [&mut f.integral, &mut f.derivative] {
-        let n = op.state_len();
-        op.load_state(c.slice(n)?);
-    }
-    Ok(())
-}
-
-fn export_pid(pid: &Pid, filter: &RateFilter, out: &mut Vec<f64>) {
-    out.push(pid.integral);
-    out.extend(filter.state());
-}
-
-fn import_pid(pid: &mut Pid, filter: &mut RateFilter, c: &mut Cursor) -> Result<(), String> {
-    pid.integral = c.next()?;
-    let mut x = [0.0; 2];
-    c.fill(&mut x)?;
-    filter.set_state(x);
-    Ok(())
-}
-
-impl Controller {
-    /// Every internal state value, flat, for the FMU state. The layout
-    /// follows from the parameters, which are restored first.
-    pub fn export_state(&self, out: &mut Vec<f64>) {
-        out.push(self.heading.unwrapped);
-        let r = &self.real;
-        export_pid(&r.pid, &r.rate_filter, out);
-        export_eso(&r.eso, out);
-        export_td(&r.adrc.td, out);
-        export_foadrc(&r.foadrc, out);
-        out.extend([r.applied, r.disturbance.v]);
+/// The controller's internal state in a fixed order: heading unwrapper,
+/// real loop, shadows (as many as the strategy runs), supervisor,
+/// manoeuvre detector, sea-state estimator, disturbance, sample count and
+/// the held outputs.
+impl Persist for Controller {
+    fn save(&self, w: &mut StateWriter) {
+        self.heading.save(w);
+        self.real.save(w);
+        w.u32(self.shadows.len() as u32);
         for shadow in &self.shadows {
-            out.extend([shadow.v, shadow.psi, shadow.r, shadow.delta]);
-            match &shadow.law {
-                CandidateLaw::Pid { pid, filter } => export_pid(pid, filter, out),
-                CandidateLaw::Adrc { adrc, eso } => {
-                    export_td(&adrc.td, out);
-                    export_eso(eso, out);
-                }
-                CandidateLaw::Foadrc { foadrc, eso } => {
-                    export_foadrc(foadrc, out);
-                    export_eso(eso, out);
-                }
-            }
-            shadow.cost.export(out);
+            shadow.save(w);
         }
-        let s = &self.supervisor;
-        out.extend([
-            s.active as f64,
-            s.since_switch,
-            s.switch_count as f64,
-            s.offset,
-            s.waiting,
-        ]);
-        let m = &self.manoeuvre;
-        out.extend(m.error.stages.iter().chain(&m.rate.stages));
-        out.extend(self.estimator.export());
-        out.extend([self.disturbance, self.samples as f64]);
-        let o = &self.outputs;
-        out.extend([
-            o.rudder_command,
-            o.active_strategy as f64,
-            o.heading_error,
-            o.costs[0],
-            o.costs[1],
-            o.costs[2],
-            o.disturbance_estimate,
-            o.sea_state_used as f64,
-            o.switch_count as f64,
-            o.estimated_wave_height,
-        ]);
+        self.supervisor.save(w);
+        self.manoeuvre.save(w);
+        self.estimator.save(w);
+        w.f64(self.disturbance);
+        w.u64(self.samples);
+        self.outputs.save(w);
     }
 
-    /// Rebuild the structures for the current parameters and read back what
-    /// [`Controller::export_state`] wrote; every value is checked.
-    pub fn import_state(&mut self, values: &[f64]) -> Result<(), String> {
-        self.initialize()?;
-        let mut c = Cursor { values, at: 0 };
-        self.heading.unwrapped = c.next()?;
-        let r = &mut self.real;
-        import_pid(&mut r.pid, &mut r.rate_filter, &mut c)?;
-        import_eso(&mut r.eso, &mut c)?;
-        import_td(&mut r.adrc.td, &mut c)?;
-        import_foadrc(&mut r.foadrc, &mut c)?;
-        r.applied = c.next()?;
-        r.disturbance.v = c.next()?;
+    /// Rebuilds every structure for the restored parameters (as
+    /// initialization does, which also checks them), then reads into it.
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.initialize().map_err(StateError)?;
+        self.heading.load(r)?;
+        self.real.load(r)?;
+        let shadows = r.u32("shadow loop count")?;
+        if shadows as usize != self.shadows.len() {
+            return Err(StateError(format!(
+                "the state has {shadows} shadow loops, strategy {} runs {}",
+                self.params.strategy,
+                self.shadows.len()
+            )));
+        }
         for shadow in self.shadows.iter_mut() {
-            shadow.v = c.next()?;
-            shadow.psi = c.next()?;
-            shadow.r = c.next()?;
-            shadow.delta = c.next()?;
-            match &mut shadow.law {
-                CandidateLaw::Pid { pid, filter } => import_pid(pid, filter, &mut c)?,
-                CandidateLaw::Adrc { adrc, eso } => {
-                    import_td(&mut adrc.td, &mut c)?;
-                    import_eso(eso, &mut c)?;
-                }
-                CandidateLaw::Foadrc { foadrc, eso } => {
-                    import_foadrc(foadrc, &mut c)?;
-                    import_eso(eso, &mut c)?;
-                }
-            }
-            let n = shadow.cost.length() + 3;
-            shadow.cost.import(c.slice(n)?)?;
+            shadow.load(r)?;
         }
-        let s = &mut self.supervisor;
-        s.active = c.code(1, 3)?;
-        s.since_switch = c.next()?;
-        s.switch_count = c.code(0, i32::MAX)?;
-        s.offset = c.next()?;
-        s.waiting = c.next()?;
-        let m = &mut self.manoeuvre;
-        c.fill(&mut m.error.stages)?;
-        c.fill(&mut m.rate.stages)?;
-        let mut estimator = [0.0; SeaStateEstimator::FIELDS];
-        c.fill(&mut estimator)?;
-        self.estimator.import(&estimator)?;
-        self.disturbance = c.next()?;
-        self.samples = c.next()? as u64;
-        let o = &mut self.outputs;
-        o.rudder_command = c.next()?;
-        o.active_strategy = c.code(1, 3)?;
-        o.heading_error = c.next()?;
-        for cost in o.costs.iter_mut() {
-            *cost = c.next()?;
-        }
-        o.disturbance_estimate = c.next()?;
-        o.sea_state_used = c.code(-1, 9)?;
-        o.switch_count = c.code(0, i32::MAX)?;
-        o.estimated_wave_height = c.next()?;
-        if c.at != values.len() {
-            return Err(format!(
-                "controller state has {} extra values",
-                values.len() - c.at
-            ));
-        }
-        Ok(())
+        self.supervisor.load(r)?;
+        self.manoeuvre.load(r)?;
+        self.estimator.load(r)?;
+        self.disturbance = r.finite_f64("disturbance")?;
+        self.samples = r.u64("sample count")?;
+        self.outputs.load(r)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fractional::FractionalMethod;
+    use crate::persist_tests::{every_truncation_is_refused, load, saved};
 
     #[test]
     fn steps_must_be_whole_samples() {
@@ -782,34 +671,88 @@ mod tests {
         }
     }
 
-    #[test]
-    fn state_export_import_continues_bit_identically() {
+    /// A default controller carrying `c`'s parameters and inputs, as the
+    /// core builds one before loading a state into it.
+    fn with_parameters_of(c: &Controller) -> Controller {
+        Controller {
+            params: c.params,
+            inputs: c.inputs,
+            ..Controller::default()
+        }
+    }
+
+    fn running(strategy: i32, method: FractionalMethod) -> Controller {
         let mut a = Controller::default();
+        a.params.strategy = strategy;
+        a.params.laws.foadrc.method = method;
+        a.params.laws.foadrc.memory = 300;
+        a.params.cost_window = 200;
         a.inputs.heading_reference = 0.2;
-        a.inputs.sea_state = 3;
+        a.inputs.sea_state = -1;
         a.initialize().unwrap();
         for k in 0..500 {
             a.inputs.heading = 0.001 * k as f64;
+            a.inputs.wave_height = if k > 250 { 1.5 } else { -1.0 };
             a.sample();
         }
-        let mut saved = Vec::new();
-        a.export_state(&mut saved);
-        let mut b = Controller {
-            inputs: a.inputs,
-            ..Controller::default()
-        };
-        b.import_state(&saved).unwrap();
-        for k in 0..500 {
-            a.inputs.heading = 0.3 - 0.001 * k as f64;
-            b.inputs.heading = a.inputs.heading;
-            a.sample();
-            b.sample();
-            assert_eq!(a.outputs, b.outputs);
+        a
+    }
+
+    #[test]
+    fn save_load_round_trip_continues_bit_identically() {
+        for (strategy, method) in [
+            (strategy::FUSION, FractionalMethod::GrunwaldLetnikov),
+            (strategy::FUSION, FractionalMethod::Oustaloup),
+            (strategy::FOADRC, FractionalMethod::GrunwaldLetnikov),
+            (strategy::PID, FractionalMethod::GrunwaldLetnikov),
+        ] {
+            let mut a = running(strategy, method);
+            let bytes = saved(&a);
+            let mut b = with_parameters_of(&a);
+            load(&mut b, &bytes).unwrap();
+            assert_eq!(saved(&b), bytes);
+            for k in 0..500 {
+                a.inputs.heading = 0.3 - 0.001 * k as f64;
+                b.inputs.heading = a.inputs.heading;
+                assert_eq!(a.sample(), b.sample());
+                assert_eq!(a.outputs, b.outputs);
+            }
+            assert_eq!(saved(&a), saved(&b));
         }
-        saved.push(1.0);
-        assert!(b.import_state(&saved).is_err());
-        saved.truncate(10);
-        assert!(b.import_state(&saved).is_err());
+    }
+
+    #[test]
+    fn states_of_other_sizes_truncated_or_extended_are_refused() {
+        let a = running(strategy::FUSION, FractionalMethod::GrunwaldLetnikov);
+        let bytes = saved(&a);
+        let fresh = with_parameters_of(&a);
+        every_truncation_is_refused(&fresh, &bytes);
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(load(&mut fresh.clone(), &longer).is_err());
+        // Another GL memory length or cost window: refused by name.
+        let mut other = fresh.clone();
+        other.params.laws.foadrc.memory = 301;
+        let error = load(&mut other, &bytes).unwrap_err();
+        assert!(
+            error
+                .0
+                .contains("'GL history' has 300 elements, expected 301"),
+            "{error}"
+        );
+        let mut other = fresh.clone();
+        other.params.cost_window = 201;
+        let error = load(&mut other, &bytes).unwrap_err();
+        assert!(
+            error
+                .0
+                .contains("'cost window squares' has 200 elements, expected 201"),
+            "{error}"
+        );
+        let mut other = fresh.clone();
+        other.params.strategy = strategy::ADRC;
+        let error = load(&mut other, &bytes).unwrap_err();
+        assert!(error.0.contains("shadow loops"), "{error}");
     }
 
     #[test]

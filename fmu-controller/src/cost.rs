@@ -8,6 +8,8 @@
 //! The recursion's rounding drift is removed by recomputing S directly once
 //! every l samples (amortised O(1)).
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// Weights of Eq. 26.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CostWeights {
@@ -89,27 +91,43 @@ impl CostWindow {
             })
             .sum()
     }
+}
 
-    /// Ring buffer oldest-first, last square, running sum and refresh counter, for serialization.
-    pub fn export(&self, out: &mut Vec<f64>) {
-        let l = self.squares.len();
-        out.extend((0..l).map(|i| self.squares[(self.next + i) % l]));
-        out.push(self.last_square);
-        out.push(self.sum);
-        out.push(self.since_refresh as f64);
+/// The ring of squares (its length is the configured window), its
+/// position, the last square, the running sum and the refresh counter; the
+/// weights and decays are parameters. A window of another length is
+/// refused; squares and sums are never negative.
+impl Persist for CostWindow {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64_slice(&self.squares);
+        w.u64(self.next as u64);
+        w.f64(self.last_square);
+        w.f64(self.sum);
+        w.u64(self.since_refresh as u64);
     }
 
-    /// Restore what [`CostWindow::export`] wrote; `values.len()` must be l + 3.
-    pub fn import(&mut self, values: &[f64]) -> Result<(), String> {
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
         let l = self.squares.len();
-        if values.len() != l + 3 || values.iter().any(|v| !v.is_finite() || *v < 0.0) {
-            return Err("cost window state has the wrong size or invalid values".into());
+        r.f64_slice_into("cost window squares", &mut self.squares)?;
+        let next = r.u64("cost window position")?;
+        let last_square = r.finite_f64("cost window last square")?;
+        let sum = r.finite_f64("cost window sum")?;
+        let since_refresh = r.u64("cost window refresh counter")?;
+        if self.squares.iter().any(|&x| x < 0.0) || last_square < 0.0 || sum < 0.0 {
+            return Err(StateError::new(
+                "cost window holds a negative square or sum",
+            ));
         }
-        self.squares.copy_from_slice(&values[..l]);
-        self.next = 0;
-        self.last_square = values[l];
-        self.sum = values[l + 1];
-        self.since_refresh = (values[l + 2] as usize).min(l);
+        if next >= l as u64 || since_refresh >= l as u64 {
+            return Err(StateError(format!(
+                "cost window position {next} or refresh counter {since_refresh} is outside a \
+                 window of {l} samples"
+            )));
+        }
+        self.next = next as usize;
+        self.last_square = last_square;
+        self.sum = sum;
+        self.since_refresh = since_refresh as usize;
         Ok(())
     }
 }
@@ -117,6 +135,7 @@ impl CostWindow {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
     use crate::rng_for_tests::Lcg;
 
     /// Eq. 26 term by term from the full error history.
@@ -155,7 +174,7 @@ mod tests {
     }
 
     #[test]
-    fn export_import_round_trip() {
+    fn save_load_round_trip_continues_bit_identically() {
         let weights = CostWeights {
             alpha: 1.0,
             beta: 1.0,
@@ -165,12 +184,41 @@ mod tests {
         for e in [1.0, -2.0, 0.5, 3.0, 1.0, 2.0, -1.0] {
             a.update(e);
         }
-        let mut saved = Vec::new();
-        a.export(&mut saved);
+        let bytes = saved(&a);
         let mut b = CostWindow::new(weights, 5);
-        b.import(&saved).unwrap();
+        load(&mut b, &bytes).unwrap();
+        assert_eq!(a, b);
         for e in [0.3, -0.7, 2.0, 5.0, 1.0, 1.0] {
-            assert_eq!(a.update(e), b.update(e));
+            assert_eq!(a.update(e).to_bits(), b.update(e).to_bits());
         }
+    }
+
+    #[test]
+    fn another_length_truncated_negative_or_non_finite_states_are_refused() {
+        let weights = CostWeights {
+            alpha: 1.0,
+            beta: 1.0,
+            tau: 0.1,
+        };
+        let mut a = CostWindow::new(weights, 5);
+        for e in [1.0, -2.0, 0.5] {
+            a.update(e);
+        }
+        let bytes = saved(&a);
+        every_truncation_is_refused(&a, &bytes);
+        let mut longer = CostWindow::new(weights, 6);
+        let error = load(&mut longer, &bytes).unwrap_err();
+        assert_eq!(
+            error.0,
+            "field 'cost window squares' has 5 elements, expected 6"
+        );
+        // Squares start after the 8-byte length; then position, last square, sum.
+        assert!(load(&mut a.clone(), &with_nan_at(&bytes, 8)).is_err());
+        let mut negative = bytes.clone();
+        negative[8 + 40 + 8..8 + 40 + 16].copy_from_slice(&(-1.0f64).to_bits().to_le_bytes());
+        assert!(load(&mut a.clone(), &negative).is_err());
+        let mut position = bytes.clone();
+        position[8 + 40..8 + 40 + 8].copy_from_slice(&5u64.to_le_bytes());
+        assert!(load(&mut a.clone(), &position).is_err());
     }
 }

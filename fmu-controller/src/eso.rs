@@ -8,6 +8,8 @@
 //! beta = (3 w0, 3 w0^2, w0^3) (Gao 2003), the default (the
 //! nonlinear ESO is unusable with 0.05 deg sensor noise).
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// fal(e, alpha, delta) (Eq. 19): |e|^alpha sign(e) outside |e| <= delta,
 /// linear e / delta^(1 - alpha) inside.
 #[inline]
@@ -82,6 +84,23 @@ impl Eso {
         self.z2 = z2 + h * (z3 + known - c2 + b0 * u);
         self.known = known;
         self.z3 = z3 - h * c3;
+    }
+}
+
+/// z1, z2, z3 and the known part of the last update.
+impl Persist for Eso {
+    fn save(&self, w: &mut StateWriter) {
+        for x in [self.z1, self.z2, self.z3, self.known] {
+            w.f64(x);
+        }
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.z1 = r.finite_f64("ESO z1")?;
+        self.z2 = r.finite_f64("ESO z2")?;
+        self.z3 = r.finite_f64("ESO z3")?;
+        self.known = r.finite_f64("ESO known part")?;
+        Ok(())
     }
 }
 

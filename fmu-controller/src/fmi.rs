@@ -3,7 +3,7 @@
 use crate::controller::Controller;
 use crate::fractional::FractionalMethod;
 use crate::supervisor::strategy_name;
-use fmi2::fmu_state::{StateError, StateReader, StateWriter};
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 use fmi2::variables::{si, DisplayUnit, Unit, Variable};
 use fmi2::{Logger, Model, Step, StepError, StepOutcome};
 
@@ -433,7 +433,7 @@ impl Model for Controller {
         "Multi-strategy AUV heading controller: PID (Eq. 16), ADRC (Eq. 17-19), fractional-order \
          ADRC (Eq. 20-24) and their hysteresis-switched fusion by sea-state code (Eq. 25-26)";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const STATE_VERSION: u16 = 4;
+    const STATE_VERSION: u16 = 5;
     const VARIABLES: &'static [Variable<Self>] = VARIABLES;
     const UNITS: &'static [Unit] = UNITS;
     const DOCUMENTATION_HTML: &'static str = include_str!("documentation.html");
@@ -470,14 +470,11 @@ impl Model for Controller {
     }
 
     fn save_state(&self, out: &mut StateWriter) {
-        let mut values = Vec::new();
-        self.export_state(&mut values);
-        out.f64_slice(&values);
+        Persist::save(self, out);
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> Result<(), StateError> {
-        let values = input.f64_vec("controller state", 1 << 22)?;
-        self.import_state(&values).map_err(StateError)
+        Persist::load(self, input)
     }
 }
 
@@ -495,5 +492,36 @@ mod tests {
     fn checked_in_model_description_matches_the_generator() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription");
         fmi2::description::check_generated_files::<Controller>(&dir).unwrap();
+    }
+
+    /// A blob of the previous model state version (the flat f64 layout) is
+    /// refused with the frame's version message.
+    #[test]
+    fn a_previous_state_version_is_refused() {
+        let mut instance = fmi2::Instance::<Controller>::instantiate(
+            Some(Controller::GUID),
+            1,
+            None,
+            Logger::silent(),
+        )
+        .unwrap();
+        assert_eq!(instance.setup_experiment(None, 0.0, None), fmi2::Status::Ok);
+        assert_eq!(instance.enter_initialization_mode(), fmi2::Status::Ok);
+        assert_eq!(instance.exit_initialization_mode(), fmi2::Status::Ok);
+        assert_eq!(instance.do_step(0.0, 0.01), fmi2::Status::Ok);
+        let handle = instance.get_fmu_state(0).unwrap();
+        let size = instance.serialized_size(handle).unwrap();
+        let mut blob = vec![0; size];
+        assert_eq!(instance.serialize(handle, &mut blob), fmi2::Status::Ok);
+        assert!(instance.deserialize(&blob, 0).is_ok());
+        let version = Controller::STATE_VERSION;
+        let payload = fmi2::fmu_state::unframe(Controller::GUID, version, &blob).unwrap();
+        let old = fmi2::fmu_state::frame(Controller::GUID, version - 1, payload);
+        let error = fmi2::fmu_state::unframe(Controller::GUID, version, &old).unwrap_err();
+        assert_eq!(
+            error.0,
+            "model state version 4 does not match this FMU's version 5"
+        );
+        assert_eq!(instance.deserialize(&old, 0), Err(fmi2::Status::Error));
     }
 }

@@ -13,6 +13,8 @@
 //! limit turns the stiff linear law into a relay behind the 30 deg/s rate
 //! limit, and the loop locks into a +-20 deg oscillation at the wave period.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 use crate::eso::Eso;
 use crate::fractional::{FractionalMethod, FractionalOperator};
 use crate::td::TrackingDifferentiator;
@@ -110,6 +112,21 @@ impl Foadrc {
             0.0
         };
         u0 + (feed_forward - eso.z3 - eso.known) / b0
+    }
+}
+
+/// The TD, then the fractional integral's and derivative's memories.
+impl Persist for Foadrc {
+    fn save(&self, w: &mut StateWriter) {
+        self.td.save(w);
+        self.integral.save(w);
+        self.derivative.save(w);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.td.load(r)?;
+        self.integral.load(r)?;
+        self.derivative.load(r)
     }
 }
 

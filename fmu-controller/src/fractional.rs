@@ -48,6 +48,8 @@
 //! The steady state differs from the exact value by the memory tail of the
 //! fractional integral, `~ t^-0.5 / Gamma(0.5)` (0.056 at 100 s).
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// Number of first-order sections of the default Oustaloup approximation.
 pub const OUSTALOUP_DEFAULT_N: usize = 9;
 /// Lower edge of the default Oustaloup band, rad/s (time scales up to
@@ -215,32 +217,6 @@ impl GrunwaldLetnikov {
             .rev()
             .copied()
     }
-
-    /// Write the newest `min(out.len(), L)` samples into `out`, newest first
-    /// (for FMU-state serialisation; `out.len() == memory()` saves it all).
-    pub fn history_newest_first(&self, out: &mut [f64]) {
-        for (o, v) in out.iter_mut().zip(self.history()) {
-            *o = v;
-        }
-    }
-
-    /// Replace the history by `values` (newest first). Samples beyond
-    /// `values.len()` are zero; values beyond `L` are ignored. After
-    /// `set_history_newest_first` with what [`history_newest_first`]
-    /// wrote, updates continue bit-identically.
-    ///
-    /// [`history_newest_first`]: Self::history_newest_first
-    pub fn set_history_newest_first(&mut self, values: &[f64]) {
-        let l = self.memory();
-        // Canonical layout: newest at slot L-1, window = buf[L..2L].
-        self.head = l - 1;
-        self.buf.fill(0.0);
-        for (i, &v) in values.iter().take(l).enumerate() {
-            let slot = l - 1 - i;
-            self.buf[slot] = v;
-            self.buf[slot + l] = v;
-        }
-    }
 }
 
 /// Oustaloup's recursive approximation of `s^alpha` over `[w_low, w_high]`
@@ -342,20 +318,6 @@ impl Oustaloup {
     pub fn sections(&self) -> usize {
         self.coeffs.len()
     }
-
-    /// Section states, for FMU-state serialisation.
-    pub fn state(&self) -> &[f64] {
-        &self.state
-    }
-
-    /// Replace the section states by `values`; states beyond `values.len()`
-    /// are zero, values beyond `N` are ignored.
-    pub fn set_state(&mut self, values: &[f64]) {
-        self.state.fill(0.0);
-        for (s, &v) in self.state.iter_mut().zip(values) {
-            *s = v;
-        }
-    }
 }
 
 /// Which discretisation of `D^alpha` the controller uses.
@@ -442,34 +404,57 @@ impl FractionalOperator {
             FractionalOperator::Oustaloup(op) => op.update(x),
         }
     }
+}
 
-    /// Number of `f64`s in the serialised state: `L` (history) or `N`
-    /// (section states).
-    pub fn state_len(&self) -> usize {
+/// The ring position and one copy of the history (the buffer holds it
+/// twice); the weights follow from the parameters. A history of another
+/// length (another `foadrc_memory`) is refused.
+impl Persist for GrunwaldLetnikov {
+    fn save(&self, w: &mut StateWriter) {
+        w.u64(self.head as u64);
+        w.f64_slice(&self.buf[..self.memory()]);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        let l = self.memory();
+        let head = r.u64("GL ring position")?;
+        if head >= l as u64 {
+            return Err(StateError(format!(
+                "GL ring position {head} is outside a memory of {l} samples"
+            )));
+        }
+        let (first, second) = self.buf.split_at_mut(l);
+        r.f64_slice_into("GL history", first)?;
+        second.copy_from_slice(first);
+        self.head = head as usize;
+        Ok(())
+    }
+}
+
+/// The section states; the coefficients follow from the parameters. A state
+/// with another number of sections is refused.
+impl Persist for Oustaloup {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64_slice(&self.state);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        r.f64_slice_into("Oustaloup section states", &mut self.state)
+    }
+}
+
+impl Persist for FractionalOperator {
+    fn save(&self, w: &mut StateWriter) {
         match self {
-            FractionalOperator::GrunwaldLetnikov(op) => op.memory(),
-            FractionalOperator::Oustaloup(op) => op.sections(),
+            FractionalOperator::GrunwaldLetnikov(op) => op.save(w),
+            FractionalOperator::Oustaloup(op) => op.save(w),
         }
     }
 
-    /// Write the state into `out[..min(out.len(), state_len())]`.
-    pub fn save_state(&self, out: &mut [f64]) {
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
         match self {
-            FractionalOperator::GrunwaldLetnikov(op) => op.history_newest_first(out),
-            FractionalOperator::Oustaloup(op) => {
-                for (o, &v) in out.iter_mut().zip(op.state()) {
-                    *o = v;
-                }
-            }
-        }
-    }
-
-    /// Restore a state written by [`save_state`](Self::save_state); missing
-    /// values are zero, extra values ignored.
-    pub fn load_state(&mut self, values: &[f64]) {
-        match self {
-            FractionalOperator::GrunwaldLetnikov(op) => op.set_history_newest_first(values),
-            FractionalOperator::Oustaloup(op) => op.set_state(values),
+            FractionalOperator::GrunwaldLetnikov(op) => op.load(r),
+            FractionalOperator::Oustaloup(op) => op.load(r),
         }
     }
 }
@@ -489,6 +474,7 @@ impl From<Oustaloup> for FractionalOperator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
     use std::f64::consts::{FRAC_PI_2, PI};
 
     const H: f64 = 0.01;
@@ -750,13 +736,13 @@ mod tests {
                 for k in 0..250 {
                     a.update(input(k));
                 }
-                let mut saved = vec![0.0; a.state_len()];
-                a.save_state(&mut saved);
+                let bytes = saved(&a);
                 // A fresh operator (different internal ring position) restored
                 // from the saved state continues exactly like the original.
                 let mut b = FractionalOperator::new(method, order, memory, H);
                 b.update(123.0);
-                b.load_state(&saved);
+                load(&mut b, &bytes).unwrap();
+                assert_eq!(a, b);
                 for k in 250..600 {
                     let (ya, yb) = (a.update(input(k)), b.update(input(k)));
                     assert_eq!(
@@ -776,21 +762,46 @@ mod tests {
     }
 
     #[test]
-    fn fractional_history_export_is_newest_first() {
+    fn fractional_history_is_newest_first() {
         let mut op = GrunwaldLetnikov::new(0.5, 4, H);
         for k in 1..=6 {
             op.update(k as f64);
         }
-        let mut out = [0.0; 4];
-        op.history_newest_first(&mut out);
-        assert_eq!(out, [6.0, 5.0, 4.0, 3.0]);
-        let y = op.output();
-        let mut b = GrunwaldLetnikov::new(0.5, 4, H);
-        b.set_history_newest_first(&out);
-        assert_eq!(b.output().to_bits(), y.to_bits());
-        // Short import zero-fills the older samples.
-        b.set_history_newest_first(&[9.0]);
-        assert_eq!(b.history().collect::<Vec<_>>(), vec![9.0, 0.0, 0.0, 0.0]);
+        assert_eq!(op.history().collect::<Vec<_>>(), vec![6.0, 5.0, 4.0, 3.0]);
+    }
+
+    #[test]
+    fn another_memory_length_truncated_or_non_finite_states_are_refused() {
+        for method in [
+            FractionalMethod::GrunwaldLetnikov,
+            FractionalMethod::Oustaloup,
+        ] {
+            let mut a = FractionalOperator::new(method, 0.5, 40, H);
+            for k in 0..50 {
+                a.update(k as f64);
+            }
+            let bytes = saved(&a);
+            every_truncation_is_refused(&a, &bytes);
+            // The last value of the run.
+            let bad = with_nan_at(&bytes, bytes.len() - 8);
+            assert!(load(&mut a.clone(), &bad).is_err(), "{method:?}");
+        }
+        let a = GrunwaldLetnikov::new(0.5, 40, H);
+        let mut longer = GrunwaldLetnikov::new(0.5, 41, H);
+        let error = load(&mut longer, &saved(&a)).unwrap_err();
+        assert_eq!(error.0, "field 'GL history' has 40 elements, expected 41");
+        assert_eq!(longer, GrunwaldLetnikov::new(0.5, 41, H));
+        let mut other = saved(&a);
+        other[..8].copy_from_slice(&40u64.to_le_bytes());
+        let error = load(&mut a.clone(), &other).unwrap_err();
+        assert!(error.0.contains("ring position"), "{error}");
+        let fewer = Oustaloup::new(0.5, 5, 1e-3, 100.0, H);
+        let error = load(&mut Oustaloup::with_default_band(0.5, H), &saved(&fewer)).unwrap_err();
+        assert!(error.0.contains("has 5 elements, expected 9"), "{error}");
+    }
+
+    #[test]
+    fn method_codes_round_trip() {
         assert_eq!(
             FractionalMethod::from_code(1),
             Some(FractionalMethod::Oustaloup)

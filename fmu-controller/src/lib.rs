@@ -1,8 +1,10 @@
 //! `AuvHeadingController`: the multi-strategy AUV heading controller as an
 //! FMI 2.0 co-simulation FMU.
 //!
-//! Model code ([`angles`], [`rate_filter`], [`pid`], [`controller`]) is plain
-//! Rust, tested without FFI; [`fmi`] is the thin adapter with the variable table.
+//! Model code ([`angles`], [`rate_filter`], [`pid`], [`controller`], ...) is
+//! plain Rust, tested without FFI; each stateful component implements
+//! [`fmi2::Persist`] beside itself for the FMU state. [`fmi`] is the thin
+//! adapter with the variable table.
 
 pub mod actuator;
 pub mod adrc;
@@ -15,6 +17,8 @@ pub mod foadrc;
 pub mod fractional;
 pub mod manoeuvre;
 pub mod nlsef;
+#[cfg(test)]
+mod persist_tests;
 pub mod pid;
 pub mod rate_filter;
 #[cfg(test)]

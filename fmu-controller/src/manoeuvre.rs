@@ -12,6 +12,8 @@
 //! and a step's error stand far outside. The filters start on the error of
 //! the first sample, so a run that begins on its reference holds at once.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// Detector settings (degrees, as the laws).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ManoeuvreParams {
@@ -75,6 +77,25 @@ impl ManoeuvreDetector {
         let error = self.error.update(error_deg, self.blend);
         let rate = self.rate.update(rate_deg, self.blend);
         error.abs() <= p.error_band && rate.abs() <= p.rate_band
+    }
+}
+
+/// Both filters' stages; the blend follows from the parameters.
+impl Persist for ManoeuvreDetector {
+    fn save(&self, w: &mut StateWriter) {
+        for x in self.error.stages.iter().chain(&self.rate.stages) {
+            w.f64(*x);
+        }
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        for x in self.error.stages.iter_mut() {
+            *x = r.finite_f64("manoeuvre error filter")?;
+        }
+        for x in self.rate.stages.iter_mut() {
+            *x = r.finite_f64("manoeuvre rate filter")?;
+        }
+        Ok(())
     }
 }
 

@@ -2,6 +2,8 @@
 //! integration (anti-windup) and the derivative taken on the filtered
 //! measured heading rate, so a reference step gives no derivative kick.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// PID gains and limits (radians; defaults and their reasons: docs/design.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PidGains {
@@ -77,6 +79,18 @@ impl Pid {
         if gains.ki != 0.0 {
             self.integral += difference * h / (gains.ki * TRACKING_TIME);
         }
+    }
+}
+
+/// The integral; the gains are parameters.
+impl Persist for Pid {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.integral);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.integral = r.finite_f64("PID integral")?;
+        Ok(())
     }
 }
 

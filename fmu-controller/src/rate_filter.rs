@@ -4,6 +4,8 @@
 //! x1' = x2, x2' = wn^2 (u - x1) - 2 zeta wn x2, discretized exactly (zero-order
 //! hold), so the filter is stable and step-size independent at any sample period.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// Exact ZOH discretization of the filter for one sample period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RateFilter {
@@ -74,13 +76,21 @@ impl RateFilter {
         ];
         (self.x[0], self.x[1])
     }
+}
 
-    pub fn state(&self) -> [f64; 2] {
-        self.x
+/// The filter state; the discretisation follows from the parameters.
+impl Persist for RateFilter {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.x[0]);
+        w.f64(self.x[1]);
     }
 
-    pub fn set_state(&mut self, x: [f64; 2]) {
-        self.x = x;
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.x = [
+            r.finite_f64("rate filter x1")?,
+            r.finite_f64("rate filter x2")?,
+        ];
+        Ok(())
     }
 }
 

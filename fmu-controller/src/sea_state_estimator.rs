@@ -26,6 +26,8 @@
 //! as a short recent average that leaves the record by `change_ratio`; the
 //! record then starts again.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// Representative Hs per code (the plant's defaults; Table 2 ranges), m.
 pub const REPRESENTATIVE_HS: [f64; 10] = [0.0, 0.1, 0.3, 1.0, 2.0, 3.25, 5.0, 7.5, 11.5, 16.0];
 
@@ -286,62 +288,67 @@ impl SeaStateEstimator {
     pub fn interval(&self) -> Option<(i32, i32)> {
         (self.low >= 0).then_some((self.low, self.high))
     }
+}
 
-    /// Every field, for the FMU state.
-    pub fn export(&self) -> [f64; Self::FIELDS] {
+/// Every field but the band-pass coefficients (parameters): filter
+/// history, the record and the recent average with their sample counts
+/// (whole, never negative), timers, the estimate, and the codes (-1..9,
+/// an interval both -1 or ordered).
+impl Persist for SeaStateEstimator {
+    fn save(&self, w: &mut StateWriter) {
         let b = &self.band_pass;
-        [
-            b.x[0],
-            b.x[1],
-            b.y[0],
-            b.y[1],
-            self.record.value,
-            self.record.samples,
-            self.recent.value,
-            self.recent.samples,
-            self.change_time,
-            self.hs,
-            self.code as f64,
-            self.low as f64,
-            self.high as f64,
-            self.candidate as f64,
-            self.candidate_time,
-        ]
+        for x in [b.x[0], b.x[1], b.y[0], b.y[1]] {
+            w.f64(x);
+        }
+        for m in [self.record, self.recent] {
+            w.f64(m.value);
+            w.f64(m.samples);
+        }
+        w.f64(self.change_time);
+        w.f64(self.hs);
+        for code in [self.code, self.low, self.high, self.candidate] {
+            w.i32(code);
+        }
+        w.f64(self.candidate_time);
     }
 
-    pub const FIELDS: usize = 15;
-
-    pub fn import(&mut self, v: &[f64; Self::FIELDS]) -> Result<(), String> {
-        let codes_ok = |c: f64| (-1.0..=9.0).contains(&c) && c.fract() == 0.0;
-        let count_ok = |n: f64| n >= 0.0 && n.fract() == 0.0;
-        if v.iter().any(|x| !x.is_finite())
-            || v[4] < 0.0
-            || v[6] < 0.0
-            || !count_ok(v[5])
-            || !count_ok(v[7])
-            || !v[10..14].iter().all(|&c| codes_ok(c))
-            || (v[11] < 0.0) != (v[12] < 0.0)
-            || v[11] > v[12]
-        {
-            return Err("sea-state estimator state is invalid".into());
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.band_pass.x = [
+            r.finite_f64("estimator band-pass x")?,
+            r.finite_f64("estimator band-pass x")?,
+        ];
+        self.band_pass.y = [
+            r.finite_f64("estimator band-pass y")?,
+            r.finite_f64("estimator band-pass y")?,
+        ];
+        for (m, what) in [
+            (&mut self.record, "estimator record"),
+            (&mut self.recent, "estimator recent average"),
+        ] {
+            let value = r.finite_f64(what)?;
+            let samples = r.finite_f64(what)?;
+            if value < 0.0 || samples < 0.0 || samples.fract() != 0.0 {
+                return Err(StateError(format!(
+                    "{what}: mean square {value} over {samples} samples is invalid"
+                )));
+            }
+            *m = MeanSquare { value, samples };
         }
-        self.band_pass.x = [v[0], v[1]];
-        self.band_pass.y = [v[2], v[3]];
-        self.record = MeanSquare {
-            value: v[4],
-            samples: v[5],
-        };
-        self.recent = MeanSquare {
-            value: v[6],
-            samples: v[7],
-        };
-        self.change_time = v[8];
-        self.hs = v[9];
-        self.code = v[10] as i32;
-        self.low = v[11] as i32;
-        self.high = v[12] as i32;
-        self.candidate = v[13] as i32;
-        self.candidate_time = v[14];
+        self.change_time = r.finite_f64("estimator change time")?;
+        self.hs = r.finite_f64("estimator wave height")?;
+        let mut codes = [0; 4];
+        for c in codes.iter_mut() {
+            *c = r.i32("estimator code")?;
+        }
+        let [code, low, high, candidate] = codes;
+        if !codes.iter().all(|c| (-1..=9).contains(c)) || (low < 0) != (high < 0) || low > high {
+            return Err(StateError(format!(
+                "estimator codes (code {code}, interval {low}..{high}, candidate {candidate}) \
+                 are invalid"
+            )));
+        }
+        (self.code, self.low, self.high, self.candidate) = (code, low, high, candidate);
+        self.candidate_time = r.finite_f64("estimator candidate time")?;
         Ok(())
     }
 }
@@ -349,6 +356,7 @@ impl SeaStateEstimator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
 
     #[test]
     fn representatives_map_to_their_codes() {
@@ -477,16 +485,28 @@ mod tests {
     fn state_round_trips_and_rejects_bad_codes() {
         let (p, mut e, mut sea) = Sea::with_estimator(3);
         settle(&p, &mut e, &mut sea, 1.0, 60.0);
+        let bytes = saved(&e);
         let mut copy = SeaStateEstimator::new(&p, 0.01);
-        copy.import(&e.export()).unwrap();
+        load(&mut copy, &bytes).unwrap();
         assert_eq!(copy, e);
-        let mut bad = e.export();
-        bad[11] = 5.0;
-        bad[12] = 4.0;
-        assert!(copy.import(&bad).is_err());
-        bad = e.export();
-        bad[10] = 10.0;
-        assert!(copy.import(&bad).is_err());
+        for _ in 0..1000 {
+            e.update(&p, 20.0, -1.0, true, 0.01);
+            copy.update(&p, 20.0, -1.0, true, 0.01);
+        }
+        assert_eq!(copy, e);
+        every_truncation_is_refused(&copy, &bytes);
+        // Codes at bytes 80 (code), 84 (low), 88 (high), 92 (candidate).
+        let mut bad = bytes.clone();
+        bad[84..88].copy_from_slice(&5i32.to_le_bytes());
+        bad[88..92].copy_from_slice(&4i32.to_le_bytes());
+        assert!(load(&mut copy.clone(), &bad).is_err());
+        let mut bad = bytes.clone();
+        bad[80..84].copy_from_slice(&10i32.to_le_bytes());
+        assert!(load(&mut copy.clone(), &bad).is_err());
+        let mut bad = bytes.clone();
+        bad[40..48].copy_from_slice(&0.5f64.to_bits().to_le_bytes()); // a record of half a sample
+        assert!(load(&mut copy.clone(), &bad).is_err());
+        assert!(load(&mut copy.clone(), &with_nan_at(&bytes, 0)).is_err());
     }
 
     #[test]

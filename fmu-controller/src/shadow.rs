@@ -17,6 +17,8 @@
 //! switch back and forth. For the linear nominal loop the error splits into a
 //! reference part and a disturbance part, so nothing the sea decides is lost.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 use crate::actuator::ActuatorModel;
 use crate::adrc::{Adrc, AdrcParams};
 use crate::cost::{CostWeights, CostWindow};
@@ -235,5 +237,63 @@ impl ShadowLoop {
         self.psi += h * self.r;
         self.delta = p.actuator.advance(self.delta, command, h);
         self.cost.update(target_deg - self.psi)
+    }
+}
+
+impl Persist for DisturbanceObserver {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.v);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.v = r.finite_f64("disturbance observer sway velocity")?;
+        Ok(())
+    }
+}
+
+/// The nominal model's state, the candidate law's (and its ESO's), then the
+/// cost window. Which law a shadow runs follows from its position.
+impl Persist for ShadowLoop {
+    fn save(&self, w: &mut StateWriter) {
+        for x in [self.v, self.psi, self.r, self.delta] {
+            w.f64(x);
+        }
+        match &self.law {
+            CandidateLaw::Pid { pid, filter } => {
+                pid.save(w);
+                filter.save(w);
+            }
+            CandidateLaw::Adrc { adrc, eso } => {
+                adrc.save(w);
+                eso.save(w);
+            }
+            CandidateLaw::Foadrc { foadrc, eso } => {
+                foadrc.save(w);
+                eso.save(w);
+            }
+        }
+        self.cost.save(w);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.v = r.finite_f64("shadow sway velocity")?;
+        self.psi = r.finite_f64("shadow heading")?;
+        self.r = r.finite_f64("shadow yaw rate")?;
+        self.delta = r.finite_f64("shadow rudder")?;
+        match &mut self.law {
+            CandidateLaw::Pid { pid, filter } => {
+                pid.load(r)?;
+                filter.load(r)?;
+            }
+            CandidateLaw::Adrc { adrc, eso } => {
+                adrc.load(r)?;
+                eso.load(r)?;
+            }
+            CandidateLaw::Foadrc { foadrc, eso } => {
+                foadrc.load(r)?;
+                eso.load(r)?;
+            }
+        }
+        self.cost.load(r)
     }
 }

@@ -14,6 +14,8 @@
 //! old command and the difference decays (first order, `transfer_time`)
 //! onto the new law.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// Strategy codes.
 pub const PID: i32 = 1;
 pub const ADRC: i32 = 2;
@@ -192,6 +194,38 @@ impl Supervisor {
         self.since_switch = 0.0;
         self.switch_count += 1;
         Some(Switch { from, to: q })
+    }
+}
+
+/// The active law (1..3), timers, switch count (never negative) and offset.
+impl Persist for Supervisor {
+    fn save(&self, w: &mut StateWriter) {
+        w.i32(self.active);
+        w.f64(self.since_switch);
+        w.i32(self.switch_count);
+        w.f64(self.offset);
+        w.f64(self.waiting);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        let active = r.i32("supervisor active strategy")?;
+        if !(PID..=FOADRC).contains(&active) {
+            return Err(StateError(format!(
+                "supervisor active strategy {active} is outside {PID}..{FOADRC}"
+            )));
+        }
+        self.active = active;
+        self.since_switch = r.finite_f64("supervisor time since switch")?;
+        let switch_count = r.i32("supervisor switch count")?;
+        if switch_count < 0 {
+            return Err(StateError(format!(
+                "supervisor switch count {switch_count} is negative"
+            )));
+        }
+        self.switch_count = switch_count;
+        self.offset = r.finite_f64("supervisor offset")?;
+        self.waiting = r.finite_f64("supervisor waiting time")?;
+        Ok(())
     }
 }
 

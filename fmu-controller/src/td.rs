@@ -6,6 +6,8 @@
 //! fst with `a` scaled by h (d = r h^2 in fhan, delta = r h in fst). The first
 //! argument is `v1 - v` (not `v - v1`).
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// sign(x) with sign(0) = 0, as in Han's formulas.
 #[inline]
 fn sign(x: f64) -> f64 {
@@ -89,6 +91,22 @@ impl TrackingDifferentiator {
         self.v1 += h * self.v2;
         self.v2 += h * acceleration;
         self.acceleration = acceleration;
+    }
+}
+
+/// v1, v2 and the last acceleration.
+impl Persist for TrackingDifferentiator {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.v1);
+        w.f64(self.v2);
+        w.f64(self.acceleration);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.v1 = r.finite_f64("TD v1")?;
+        self.v2 = r.finite_f64("TD v2")?;
+        self.acceleration = r.finite_f64("TD acceleration")?;
+        Ok(())
     }
 }
 

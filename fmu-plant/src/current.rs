@@ -3,6 +3,7 @@
 //! hull through the relative velocity.
 
 use crate::rng::Pcg64;
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 
 /// Parameters of the current model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,9 +126,50 @@ impl Current {
     }
 }
 
+/// Mean, fluctuation and direction; the settings are parameters.
+impl Persist for Current {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.mean);
+        w.f64(self.fluctuation);
+        w.f64(self.direction);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.mean = r.finite_f64("current mean")?;
+        self.fluctuation = r.finite_f64("current fluctuation")?;
+        self.direction = r.finite_f64("current direction")?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
+
+    #[test]
+    fn save_load_round_trip_continues_bit_identically() {
+        let settings = CurrentSettings::default();
+        let mut rng = Pcg64::from_seed(4);
+        let mut a = Current::new(&settings, 0.3, &mut rng);
+        for _ in 0..100 {
+            a.advance(&settings, 0.5, 0.01, &mut rng);
+        }
+        let bytes = saved(&a);
+        let mut b = Current::new(&settings, 0.0, &mut Pcg64::from_seed(0));
+        load(&mut b, &bytes).unwrap();
+        assert_eq!(a, b);
+        let mut rng_b = rng;
+        for _ in 0..100 {
+            a.advance(&settings, 0.5, 0.01, &mut rng);
+            b.advance(&settings, 0.5, 0.01, &mut rng_b);
+            assert_eq!(a.speed().to_bits(), b.speed().to_bits());
+        }
+        every_truncation_is_refused(&b, &bytes);
+        for field in 0..3 {
+            assert!(load(&mut b.clone(), &with_nan_at(&bytes, 8 * field)).is_err());
+        }
+    }
 
     #[test]
     fn speed_fluctuates_around_the_mean() {

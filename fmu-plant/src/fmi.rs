@@ -1,11 +1,9 @@
 //! FMI adapter: the variable table of `AuvHeadingPlant` and its [`Model`] impl.
 
 use crate::nonlinear::SurgeMode;
-use crate::plant::{wave_model, EnvironmentSample, Plant, PlantState};
-use crate::rng::Pcg64;
-use crate::spectral::{SpectralSea, SpectrumKind};
-use crate::waves::PaperWave;
-use fmi2::fmu_state::{StateError, StateReader, StateWriter};
+use crate::plant::Plant;
+use crate::spectral::SpectrumKind;
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 use fmi2::variables::{si, Unit, Variable};
 use fmi2::{Logger, Model, Step, StepError, StepOutcome};
 
@@ -445,7 +443,7 @@ impl Model for Plant {
         "AUV heading subsystem (sway-yaw dynamics, rudder servo, heading sensor, sea-state waves and current) after \
          'Multi-strategy fusion based on sea state codes for AUV motion control', Eq. 11-15";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const STATE_VERSION: u16 = 5;
+    const STATE_VERSION: u16 = 6;
     const VARIABLES: &'static [Variable<Self>] = VARIABLES;
     const UNITS: &'static [Unit] = UNITS;
     const DOCUMENTATION_HTML: &'static str = include_str!("documentation.html");
@@ -465,105 +463,11 @@ impl Model for Plant {
     }
 
     fn save_state(&self, out: &mut StateWriter) {
-        let s = &self.state;
-        for x in [
-            s.u,
-            s.v,
-            s.r,
-            s.psi,
-            s.delta,
-            s.north,
-            s.east,
-            self.heading_measured(),
-        ] {
-            out.f64(x);
-        }
-        let env = &self.environment;
-        for rng in [env.wave_rng, env.current_rng, self.sensor_rng] {
-            let (state, increment) = rng.to_parts();
-            out.u128(state);
-            out.u128(increment);
-        }
-        for x in env.wave.state() {
-            out.f64(x);
-        }
-        for x in [
-            env.current.mean,
-            env.current.fluctuation,
-            env.current.direction,
-        ] {
-            out.f64(x);
-        }
-        out.u64(env.period_ns);
-        out.u64(env.index);
-        for sample in [env.previous, env.next, self.loads] {
-            for x in sample.to_array() {
-                out.f64(x);
-            }
-        }
-        if let Some(sea) = &env.spectral {
-            sea.save_state(out);
-        }
+        Persist::save(self, out);
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> Result<(), StateError> {
-        self.validate().map_err(StateError)?;
-        self.refresh_dynamics();
-        let mut f = |what: &str| input.finite_f64(what);
-        self.state = PlantState {
-            u: f("surge velocity")?,
-            v: f("sway velocity")?,
-            r: f("yaw rate")?,
-            psi: f("heading")?,
-            delta: f("rudder angle")?,
-            north: f("north")?,
-            east: f("east")?,
-        };
-        let measured = f("measured heading")?;
-        self.set_heading_measured(measured);
-        let mut rngs = [Pcg64::from_seed(0); 3];
-        for (rng, what) in rngs
-            .iter_mut()
-            .zip(["wave rng", "current rng", "sensor rng"])
-        {
-            let state = input.u128(what)?;
-            let increment = input.u128(what)?;
-            *rng = Pcg64::from_parts(state, increment)
-                .ok_or_else(|| StateError(format!("{what}: increment must be odd")))?;
-        }
-        let mut wave = [0.0; 3];
-        for (slot, what) in wave.iter_mut().zip(["wave x1", "wave x2", "wave gain"]) {
-            *slot = input.finite_f64(what)?;
-        }
-        let env = &mut self.environment;
-        env.wave = PaperWave::new(self.paper_waves, 0.0, &mut Pcg64::from_seed(0));
-        env.wave.set_state(wave);
-        [env.wave_rng, env.current_rng, self.sensor_rng] = rngs;
-        env.current.mean = input.finite_f64("current mean")?;
-        env.current.fluctuation = input.finite_f64("current fluctuation")?;
-        env.current.direction = input.finite_f64("current direction")?;
-        env.period_ns = input.u64("environment period")?;
-        env.index = input.u64("environment index")?;
-        if env.period_ns == 0 || env.index == 0 || env.index > (1 << 62) / env.period_ns {
-            return Err(StateError::new("environment grid is invalid"));
-        }
-        let mut samples = [EnvironmentSample::default(); 3];
-        for sample in samples.iter_mut() {
-            let mut a = [0.0; 5];
-            for x in a.iter_mut() {
-                *x = input.finite_f64("environment sample")?;
-            }
-            *sample = EnvironmentSample::from_array(a);
-        }
-        [env.previous, env.next, self.loads] = samples;
-        env.spectral = None;
-        if self.settings.wave_model == wave_model::SPECTRAL {
-            let settings = self.spectral_settings();
-            let mut sea = SpectralSea::new(&settings, &self.hull, 0.0, &mut Pcg64::from_seed(0));
-            sea.load_state(input)?;
-            self.environment.spectral = Some(sea);
-        }
-        Ok(())
+        Persist::load(self, input)
     }
 }
 
@@ -581,5 +485,31 @@ mod tests {
     fn checked_in_model_description_matches_the_generator() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription");
         fmi2::description::check_generated_files::<Plant>(&dir).unwrap();
+    }
+
+    /// A blob of the previous model state version (the layout before
+    /// [`Persist`]) is refused with the frame's version message.
+    #[test]
+    fn a_previous_state_version_is_refused() {
+        let mut instance =
+            fmi2::Instance::<Plant>::instantiate(Some(Plant::GUID), 1, None, Logger::silent())
+                .unwrap();
+        assert_eq!(instance.setup_experiment(None, 0.0, None), fmi2::Status::Ok);
+        assert_eq!(instance.enter_initialization_mode(), fmi2::Status::Ok);
+        assert_eq!(instance.exit_initialization_mode(), fmi2::Status::Ok);
+        assert_eq!(instance.do_step(0.0, 0.01), fmi2::Status::Ok);
+        let handle = instance.get_fmu_state(0).unwrap();
+        let size = instance.serialized_size(handle).unwrap();
+        let mut blob = vec![0; size];
+        assert_eq!(instance.serialize(handle, &mut blob), fmi2::Status::Ok);
+        assert!(instance.deserialize(&blob, 0).is_ok());
+        let payload = fmi2::fmu_state::unframe(Plant::GUID, Plant::STATE_VERSION, &blob).unwrap();
+        let old = fmi2::fmu_state::frame(Plant::GUID, Plant::STATE_VERSION - 1, payload);
+        let error = fmi2::fmu_state::unframe(Plant::GUID, Plant::STATE_VERSION, &old).unwrap_err();
+        assert_eq!(
+            error.0,
+            "model state version 5 does not match this FMU's version 6"
+        );
+        assert_eq!(instance.deserialize(&old, 0), Err(fmi2::Status::Error));
     }
 }

@@ -3,13 +3,16 @@
 //! communication step.
 
 use crate::current::{Current, CurrentSettings, CurrentStep};
+use crate::environment::{stream, Environment, EnvironmentSample};
 use crate::hull::{HullCoefficients, LinearHull};
 use crate::nonlinear::{self, Forces, HorizontalState, NonlinearCoefficients};
 use crate::rng::Pcg64;
 use crate::sea_state::SeaStateTable;
 use crate::servo::RudderServo;
 use crate::spectral::{SpectralSea, SpectralSettings};
+use crate::trig::{relative, Trig, TrigCache};
 use crate::waves::{PaperWave, PaperWaveSettings};
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 use std::f64::consts::TAU;
 
 /// Wrap an angle to [0, 2 pi).
@@ -150,200 +153,6 @@ pub struct PlantInputs {
     pub sea_state: i32,
 }
 
-/// The disturbances at one instant of the environment grid.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EnvironmentSample {
-    pub wave_sway_force: f64,
-    pub wave_yaw_moment: f64,
-    pub wave_elevation: f64,
-    pub current_speed: f64,
-    pub current_direction: f64,
-}
-
-impl EnvironmentSample {
-    const FIELDS: usize = 5;
-
-    pub fn to_array(self) -> [f64; Self::FIELDS] {
-        [
-            self.wave_sway_force,
-            self.wave_yaw_moment,
-            self.wave_elevation,
-            self.current_speed,
-            self.current_direction,
-        ]
-    }
-
-    pub fn from_array(a: [f64; Self::FIELDS]) -> EnvironmentSample {
-        EnvironmentSample {
-            wave_sway_force: a[0],
-            wave_yaw_moment: a[1],
-            wave_elevation: a[2],
-            current_speed: a[3],
-            current_direction: a[4],
-        }
-    }
-
-    #[inline]
-    fn lerp(&self, other: &EnvironmentSample, f: f64) -> EnvironmentSample {
-        let mix = |a: f64, b: f64| a + (b - a) * f;
-        EnvironmentSample {
-            wave_sway_force: mix(self.wave_sway_force, other.wave_sway_force),
-            wave_yaw_moment: mix(self.wave_yaw_moment, other.wave_yaw_moment),
-            wave_elevation: mix(self.wave_elevation, other.wave_elevation),
-            current_speed: mix(self.current_speed, other.current_speed),
-            current_direction: mix(self.current_direction, other.current_direction),
-        }
-    }
-
-    /// Current velocity in the body frame (u_c, v_c) for heading `psi`, m/s.
-    #[inline]
-    pub fn current_body_velocity(&self, psi: f64) -> (f64, f64) {
-        let (s, c) = libm::sincos(self.current_direction - psi);
-        (self.current_speed * c, self.current_speed * s)
-    }
-
-    /// [`Self::current_body_velocity`] from sin and cos of `current_direction - psi`.
-    #[inline]
-    fn current_body_velocity_trig(&self, (s, c): (f64, f64)) -> (f64, f64) {
-        (self.current_speed * c, self.current_speed * s)
-    }
-}
-
-/// (sin, cos) of `current_direction - psi` from the direction's trig and the heading's.
-#[inline]
-fn relative(direction: &Trig, env: &EnvironmentSample, sin_psi: f64, cos_psi: f64) -> (f64, f64) {
-    let (sin_d, cos_d) = direction.at(env.current_direction);
-    (
-        sin_d * cos_psi - cos_d * sin_psi,
-        cos_d * cos_psi + sin_d * sin_psi,
-    )
-}
-
-/// Offsets below this use the rotation polynomial of [`Trig::at`], rad.
-const SMALL_ANGLE: f64 = 0.02;
-
-/// sin and cos of one angle, from which those of nearby angles follow by a
-/// rotation: inside an RK4 sub-step the heading and the current's direction
-/// move by `|r| dt`, well under [`SMALL_ANGLE`], so one `sin_cos` per angle
-/// and sub-step serves all four stages (instead of eight calls).
-#[derive(Clone, Copy, Debug)]
-struct Trig {
-    angle: f64,
-    sin: f64,
-    cos: f64,
-}
-
-/// Bases of the cached [`Trig`]s lie on this grid (rad, exact in binary):
-/// the base is a function of the angle only, so a restored instance computes
-/// bit-identical values whatever its cache held.
-const TRIG_GRID: f64 = 128.0;
-
-/// sin and cos at the grid point nearest `angle`, recomputed only when the
-/// grid point changes (every 1/128 rad of travel: about every 0.45 s in a
-/// 1 deg/s turn, and practically never for the current's direction).
-#[derive(Clone, Copy, Debug)]
-pub struct TrigCache(Trig);
-
-impl Default for TrigCache {
-    fn default() -> Self {
-        TrigCache(Trig {
-            angle: f64::NAN,
-            sin: f64::NAN,
-            cos: f64::NAN,
-        })
-    }
-}
-
-/// A cache is derived data: equal plants may hold different caches.
-impl PartialEq for TrigCache {
-    fn eq(&self, _: &TrigCache) -> bool {
-        true
-    }
-}
-
-impl TrigCache {
-    #[inline]
-    fn near(&mut self, angle: f64) -> Trig {
-        let base = (angle * TRIG_GRID).round() / TRIG_GRID;
-        if base.to_bits() != self.0.angle.to_bits() {
-            self.0 = Trig::new(base);
-        }
-        self.0
-    }
-}
-
-impl Trig {
-    #[inline]
-    fn new(angle: f64) -> Trig {
-        let (sin, cos) = libm::sincos(angle);
-        Trig { angle, sin, cos }
-    }
-
-    /// (sin, cos) of `angle`: the rotation by `d = angle - self.angle` with
-    /// Taylor polynomials whose truncation error (`d^9/9!`, `d^10/10!`) is far
-    /// below an ulp for `|d| < SMALL_ANGLE`; `sin_cos` beyond.
-    #[inline]
-    fn at(&self, angle: f64) -> (f64, f64) {
-        let d = angle - self.angle;
-        if d.abs() >= SMALL_ANGLE {
-            return libm::sincos(angle);
-        }
-        // Horner in d^2 with the reciprocal factorials (multiplications only).
-        const S: [f64; 4] = [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0];
-        const C: [f64; 5] = [1.0, -0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0];
-        let d2 = d * d;
-        let sin_d = d * (S[0] + d2 * (S[1] + d2 * (S[2] + d2 * S[3])));
-        let cos_d = C[0] + d2 * (C[1] + d2 * (C[2] + d2 * (C[3] + d2 * C[4])));
-        (
-            self.sin * cos_d + self.cos * sin_d,
-            self.cos * cos_d - self.sin * sin_d,
-        )
-    }
-}
-
-/// RNG streams of one instance (see [`Pcg64::stream`]).
-pub mod stream {
-    pub const WAVES: u32 = 1;
-    pub const CURRENT: u32 = 2;
-    pub const SENSOR: u32 = 3;
-}
-
-/// Waves and current, advanced on a fixed time grid of their own (period
-/// `environment_sample_period`) and interpolated linearly in between. The
-/// grid, and each disturbance's own RNG stream, make the realisation the
-/// same whatever the communication step: only where it is sampled changes.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Environment {
-    pub wave: PaperWave,
-    /// The spectral sea (wave_model = 2 only; its components are allocated at initialization).
-    pub spectral: Option<SpectralSea>,
-    pub current: Current,
-    pub wave_rng: Pcg64,
-    pub current_rng: Pcg64,
-    /// Grid period, ns.
-    pub period_ns: u64,
-    /// Grid index of `next`; `previous` is at index - 1.
-    pub index: u64,
-    pub previous: EnvironmentSample,
-    pub next: EnvironmentSample,
-    /// The current's coefficients for one grid period (derived from the settings).
-    pub current_step: CurrentStep,
-}
-
-impl Environment {
-    fn time_of_next_ns(&self) -> u64 {
-        self.index * self.period_ns
-    }
-
-    /// The disturbances at `time_ns` (inside [previous, next]).
-    #[inline]
-    fn at(&self, time_ns: f64) -> EnvironmentSample {
-        let start = ((self.index - 1) * self.period_ns) as f64;
-        let f = (time_ns - start) / self.period_ns as f64;
-        self.previous.lerp(&self.next, f)
-    }
-}
-
 /// The AUV heading plant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plant {
@@ -431,7 +240,7 @@ impl Plant {
             self.sea.mean_current(code),
             &mut current_rng,
         );
-        let period_ns = ((self.settings.environment_sample_period * 1e9).round() as u64).max(1);
+        let period_ns = self.environment_period_ns();
         self.environment = Environment {
             wave,
             spectral,
@@ -444,7 +253,9 @@ impl Plant {
             next: EnvironmentSample::default(),
             current_step: CurrentStep::new(&self.current_settings, period_ns as f64 * 1e-9),
         };
-        self.environment.next = self.environment_sample();
+        self.environment.next = self
+            .environment
+            .sample(self.settings.wave_model, self.settings.current_model);
         self.advance_environment();
         self.sensor_rng = Pcg64::stream(seed, stream::SENSOR);
         self.loads = self.environment.at(0.0);
@@ -492,6 +303,31 @@ impl Plant {
         self.dynamics = LinearHull::new(&self.hull);
     }
 
+    /// The environment grid period for `environment_sample_period`, ns.
+    fn environment_period_ns(&self) -> u64 {
+        ((self.settings.environment_sample_period * 1e9).round() as u64).max(1)
+    }
+
+    /// An environment shaped by the parameters (grid period, current step,
+    /// spectral components allocated or not) for [`Persist::load`] to fill.
+    fn configured_environment(&self) -> Environment {
+        let mut rng = Pcg64::from_seed(0);
+        let period_ns = self.environment_period_ns();
+        Environment {
+            wave: PaperWave::new(self.paper_waves, 0.0, &mut rng),
+            spectral: (self.settings.wave_model == wave_model::SPECTRAL)
+                .then(|| SpectralSea::new(&self.spectral_settings(), &self.hull, 0.0, &mut rng)),
+            current: Current::new(&self.current_settings, 0.0, &mut rng),
+            wave_rng: rng,
+            current_rng: rng,
+            period_ns,
+            index: 1,
+            previous: EnvironmentSample::default(),
+            next: EnvironmentSample::default(),
+            current_step: CurrentStep::new(&self.current_settings, period_ns as f64 * 1e-9),
+        }
+    }
+
     /// Significant wave height in force for the current code, m.
     pub fn significant_wave_height(&self) -> f64 {
         match self.settings.wave_model {
@@ -500,50 +336,16 @@ impl Plant {
         }
     }
 
-    /// The disturbances from the present wave and current states.
-    fn environment_sample(&self) -> EnvironmentSample {
-        let env = &self.environment;
-        let current = self.settings.current_model == current_model::GAUSS_MARKOV;
-        let (wave_sway_force, wave_yaw_moment, wave_elevation) =
-            match (self.settings.wave_model, &env.spectral) {
-                (wave_model::PAPER, _) => (0.0, env.wave.yaw_moment(), env.wave.elevation()),
-                (wave_model::SPECTRAL, Some(sea)) => {
-                    let load = sea.load();
-                    (load.sway_force, load.yaw_moment, load.elevation)
-                }
-                _ => (0.0, 0.0, 0.0),
-            };
-        EnvironmentSample {
-            wave_sway_force,
-            wave_yaw_moment,
-            wave_elevation,
-            current_speed: if current { env.current.speed() } else { 0.0 },
-            current_direction: env.current.direction,
-        }
-    }
-
-    /// Move the environment grid one period on. Every disturbance always
-    /// advances (and draws from its stream), so switching one off or
-    /// changing the code never changes the others' realisations.
+    /// Move the environment grid one period on (see [`Environment::advance`]).
     fn advance_environment(&mut self) {
         let code = self.inputs.sea_state;
-        let dt = self.environment.period_ns as f64 * 1e-9;
-        let (hs, mean_current) = (self.sea.hs(code), self.sea.mean_current(code));
-        let env = &mut self.environment;
-        env.wave.advance(dt, hs, &mut env.wave_rng);
-        if let Some(sea) = env.spectral.as_mut() {
-            sea.set_significant_wave_height(hs);
-            sea.sample((env.index * env.period_ns) as f64 * 1e-9, dt);
-        }
-        env.current.advance_by(
+        self.environment.advance(
+            self.sea.hs(code),
+            self.sea.mean_current(code),
             &self.current_settings,
-            &env.current_step,
-            mean_current,
-            &mut env.current_rng,
+            self.settings.wave_model,
+            self.settings.current_model,
         );
-        env.previous = env.next;
-        env.index += 1;
-        self.environment.next = self.environment_sample();
     }
 
     /// Time derivative of the state for rudder command `command` under the
@@ -560,7 +362,12 @@ impl Plant {
         inverse_time_constant: f64,
     ) -> PlantState {
         let (sin_psi, cos_psi) = heading.at(s.psi);
-        let current = env.current_body_velocity_trig(relative(direction, env, sin_psi, cos_psi));
+        let current = env.current_body_velocity_trig(relative(
+            direction,
+            env.current_direction,
+            sin_psi,
+            cos_psi,
+        ));
         let (u_dot, v_dot, r_dot, u) = if self.settings.hull_model == hull_model::NONLINEAR {
             let horizontal = HorizontalState {
                 u: s.u,
@@ -637,7 +444,12 @@ impl Plant {
         }
         next.delta = next.delta.clamp(-self.servo.limit, self.servo.limit);
         let (sin_psi, cos_psi) = heading.at(next.psi);
-        let current = env1.current_body_velocity_trig(relative(direction, &env1, sin_psi, cos_psi));
+        let current = env1.current_body_velocity_trig(relative(
+            direction,
+            env1.current_direction,
+            sin_psi,
+            cos_psi,
+        ));
         if self.settings.hull_model == hull_model::NONLINEAR {
             let horizontal = HorizontalState {
                 u: next.u,
@@ -740,9 +552,61 @@ impl Plant {
     }
 }
 
+impl Persist for PlantState {
+    fn save(&self, w: &mut StateWriter) {
+        for x in [
+            self.u, self.v, self.r, self.psi, self.delta, self.north, self.east,
+        ] {
+            w.f64(x);
+        }
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        *self = PlantState {
+            u: r.finite_f64("surge velocity")?,
+            v: r.finite_f64("sway velocity")?,
+            r: r.finite_f64("yaw rate")?,
+            psi: r.finite_f64("heading")?,
+            delta: r.finite_f64("rudder angle")?,
+            north: r.finite_f64("north")?,
+            east: r.finite_f64("east")?,
+        };
+        Ok(())
+    }
+}
+
+/// The plant's internal state in a fixed order: hull and servo state, the
+/// last heading reading and the sensor's stream, the environment, and the
+/// loads at the last communication point. The servo and the hull
+/// coefficients are parameters (restored by the core); the state-space
+/// matrices and the sin/cos caches are derived.
+impl Persist for Plant {
+    fn save(&self, w: &mut StateWriter) {
+        self.state.save(w);
+        w.f64(self.heading_measured);
+        self.sensor_rng.save(w);
+        self.environment.save(w);
+        self.loads.save(w);
+    }
+
+    /// Checks the restored parameters as initialization does, then reads
+    /// into an environment built for them.
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.validate().map_err(StateError)?;
+        self.refresh_dynamics();
+        self.environment = self.configured_environment();
+        self.state.load(r)?;
+        self.heading_measured = r.finite_f64("measured heading")?;
+        self.sensor_rng.load(r)?;
+        self.environment.load(r)?;
+        self.loads.load(r)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::{every_truncation_is_refused, load, saved};
 
     /// Advance `n` communication steps of `h` seconds from where `p` is.
     fn run(p: &mut Plant, n: usize, h: f64, clock_ns: &mut u64) {
@@ -941,5 +805,81 @@ mod tests {
         let std = (errors.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
         assert!((mean - 0.01).abs() < 1e-5, "{mean}");
         assert!((std / p.sensor.noise_std - 1.0).abs() < 0.03, "{std}");
+    }
+
+    /// A default plant carrying `p`'s parameters and inputs, as the core
+    /// builds one before loading a state into it.
+    fn with_parameters_of(p: &Plant) -> Plant {
+        Plant {
+            hull: p.hull,
+            nonlinear: p.nonlinear,
+            servo: p.servo,
+            settings: p.settings,
+            sea: p.sea,
+            paper_waves: p.paper_waves,
+            spectral_waves: p.spectral_waves,
+            current_settings: p.current_settings,
+            sensor: p.sensor,
+            inputs: p.inputs,
+            ..Plant::default()
+        }
+    }
+
+    #[test]
+    fn save_load_round_trip_continues_bit_identically() {
+        for (waves, hull) in [
+            (wave_model::PAPER, hull_model::LINEAR),
+            (wave_model::SPECTRAL, hull_model::NONLINEAR),
+        ] {
+            let mut a = Plant::default();
+            a.settings.wave_model = waves;
+            a.settings.hull_model = hull;
+            a.settings.environment_sample_period = 0.05;
+            a.current_settings.time_constant = 7.0;
+            a.current_settings.transition_time = 2.0;
+            a.inputs.sea_state = 5;
+            a.initialize().unwrap();
+            a.inputs.rudder_command = 0.1;
+            let mut clock = 0;
+            run(&mut a, 321, 0.01, &mut clock);
+            let bytes = saved(&a);
+            let mut b = with_parameters_of(&a);
+            load(&mut b, &bytes).unwrap();
+            // Equal but for derived data (the waves' discretisation is
+            // recomputed at the next grid step).
+            assert_eq!(saved(&b), bytes);
+            for _ in 0..2000 {
+                let mut clock_b = clock;
+                run(&mut a, 1, 0.01, &mut clock);
+                run(&mut b, 1, 0.01, &mut clock_b);
+                assert_eq!(a.state, b.state);
+                assert_eq!(
+                    a.heading_measured().to_bits(),
+                    b.heading_measured().to_bits()
+                );
+                assert_eq!(a.loads, b.loads);
+            }
+            assert_eq!(a, b);
+        }
+    }
+
+    #[test]
+    fn truncated_and_non_finite_states_are_refused() {
+        let mut a = Plant::default();
+        a.initialize().unwrap();
+        run(&mut a, 10, 0.01, &mut 0);
+        let bytes = saved(&a);
+        every_truncation_is_refused(&with_parameters_of(&a), &bytes);
+        for field in 0..8 {
+            let bad = crate::persist_tests::with_nan_at(&bytes, 8 * field);
+            assert!(
+                load(&mut with_parameters_of(&a), &bad).is_err(),
+                "field {field}"
+            );
+        }
+        // Parameters that initialization would refuse are refused here too.
+        let mut invalid = with_parameters_of(&a);
+        invalid.hull.mass = -1e9;
+        assert!(load(&mut invalid, &bytes).is_err());
     }
 }

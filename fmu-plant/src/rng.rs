@@ -5,6 +5,7 @@
 //! reproduces its future exactly. Distributions come from `rand_distr`
 //! (Ziggurat normal), which keeps no state of its own.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 use rand_core::RngCore;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -51,16 +52,6 @@ impl Pcg64 {
             .wrapping_add(self.increment);
     }
 
-    /// The raw state, for serialization.
-    pub fn to_parts(&self) -> (u128, u128) {
-        (self.state, self.increment)
-    }
-
-    /// Rebuild from [`Pcg64::to_parts`]; `None` if the increment is not odd.
-    pub fn from_parts(state: u128, increment: u128) -> Option<Pcg64> {
-        (increment & 1 == 1).then_some(Pcg64 { state, increment })
-    }
-
     /// A standard normal sample.
     #[inline]
     pub fn normal(&mut self) -> f64 {
@@ -71,6 +62,24 @@ impl Pcg64 {
     #[inline]
     pub fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// The raw 128-bit state and increment; a restored stream continues the sequence.
+impl Persist for Pcg64 {
+    fn save(&self, w: &mut StateWriter) {
+        w.u128(self.state);
+        w.u128(self.increment);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        let state = r.u128("rng state")?;
+        let increment = r.u128("rng increment")?;
+        if increment & 1 != 1 {
+            return Err(StateError::new("rng increment must be odd"));
+        }
+        *self = Pcg64 { state, increment };
+        Ok(())
     }
 }
 
@@ -99,6 +108,7 @@ impl RngCore for Pcg64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::{every_truncation_is_refused, load, saved};
 
     #[test]
     fn same_seed_same_sequence_different_seed_different() {
@@ -116,13 +126,19 @@ mod tests {
     }
 
     #[test]
-    fn parts_round_trip_continues_the_sequence() {
-        let mut a = Pcg64::from_seed(1);
+    fn save_load_round_trip_continues_the_sequence() {
+        let mut a = Pcg64::stream(1, 2);
         a.next_u64();
-        let (s, i) = a.to_parts();
-        let mut b = Pcg64::from_parts(s, i).unwrap();
+        let bytes = saved(&a);
+        let mut b = Pcg64::from_seed(9);
+        load(&mut b, &bytes).unwrap();
+        assert_eq!(a, b);
         assert_eq!(a.next_u64(), b.next_u64());
-        assert!(Pcg64::from_parts(s, 2).is_none());
+        every_truncation_is_refused(&b, &bytes);
+        let mut even = bytes.clone();
+        even[16] &= !1; // the increment's lowest bit
+        let error = load(&mut b, &even).unwrap_err();
+        assert!(error.0.contains("odd"), "{error}");
     }
 
     #[test]

@@ -101,7 +101,7 @@
 
 use crate::hull::HullCoefficients;
 use crate::rng::Pcg64;
-use fmi2::fmu_state::{StateError, StateReader, StateWriter};
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 use std::f64::consts::TAU;
 
 /// Acceleration of gravity, m/s^2.
@@ -494,12 +494,12 @@ impl SpectralSea {
             self.since_resync += 1;
             if self.since_resync >= RESYNC_INTERVAL {
                 self.resync(elapsed);
-                self.load()
+                self.wave_load()
             } else {
                 self.rotate()
             }
         } else if step.abs() <= tolerance {
-            self.load()
+            self.wave_load()
         } else {
             let tau = self.settings.transition_time;
             let decay = if tau > 0.0 {
@@ -510,12 +510,12 @@ impl SpectralSea {
             self.advance_weight(decay);
             self.time = elapsed;
             self.resync(elapsed);
-            self.load()
+            self.wave_load()
         }
     }
 
     /// The load at the time of the last sample, without advancing.
-    pub fn load(&self) -> WaveLoad {
+    pub fn wave_load(&self) -> WaveLoad {
         let mut out = WaveLoad::default();
         for p in &self.phasors {
             out.elevation += p.c_elevation * p.re;
@@ -523,116 +523,6 @@ impl SpectralSea {
             out.yaw_moment += p.c_yaw * p.re;
         }
         out
-    }
-
-    /// Serialize the drawn and evolving state: component count, Hs, time,
-    /// resync counter, rotator step, transition weight, then frequencies,
-    /// phases, target amplitudes, amplitude offsets, phasor real and imaginary
-    /// parts (each a length-prefixed f64 run). Settings and hull are the
-    /// instance's own and are not written.
-    pub fn save_state(&self, out: &mut StateWriter) {
-        out.u64(self.frequency.len() as u64);
-        out.f64(self.hs);
-        out.f64(self.time);
-        out.u32(self.since_resync);
-        out.f64(self.rotator_dt);
-        out.f64(self.weight);
-        out.f64_slice(&self.frequency);
-        out.f64_slice(&self.phase);
-        out.f64_slice(&self.target);
-        out.f64_slice(&self.offset);
-        let re: Vec<f64> = self.phasors.iter().map(|p| p.re).collect();
-        let im: Vec<f64> = self.phasors.iter().map(|p| p.im).collect();
-        out.f64_slice(&re);
-        out.f64_slice(&im);
-    }
-
-    /// Restore what [`SpectralSea::save_state`] wrote. The instance must have
-    /// the same settings and hull as the saved one (build it with `new` and
-    /// any generator, then load); the derived per-component quantities are
-    /// recomputed from them, so the continuation is bit-identical. Everything
-    /// is checked (component count, finite values, frequencies inside the
-    /// grid, unit phasors) before anything is changed: on error the instance
-    /// is untouched.
-    pub fn load_state(&mut self, input: &mut StateReader<'_>) -> Result<(), StateError> {
-        let n = self.frequency.len();
-        let count = input.u64("spectral component count")?;
-        if count != n as u64 {
-            return Err(StateError(format!(
-                "spectral sea has {count} components in the state, this instance has {n}"
-            )));
-        }
-        let hs = input.finite_f64("spectral Hs")?;
-        if hs < 0.0 {
-            return Err(StateError(format!("spectral Hs = {hs} is negative")));
-        }
-        let time = input.finite_f64("spectral time")?;
-        let since_resync = input.u32("spectral resync counter")?;
-        if since_resync >= RESYNC_INTERVAL {
-            return Err(StateError(format!(
-                "spectral resync counter {since_resync} is not below {RESYNC_INTERVAL}"
-            )));
-        }
-        let rotator_dt = input.finite_f64("spectral rotator step")?;
-        if rotator_dt < 0.0 {
-            return Err(StateError(format!(
-                "spectral rotator step {rotator_dt} is negative"
-            )));
-        }
-        let weight = input.finite_f64("spectral transition weight")?;
-        if !(0.0..=1.0).contains(&weight) {
-            return Err(StateError(format!(
-                "spectral transition weight {weight} is outside [0, 1]"
-            )));
-        }
-        let mut frequency = vec![0.0; n];
-        let mut phase = vec![0.0; n];
-        let mut target = vec![0.0; n];
-        let mut offset = vec![0.0; n];
-        let mut re = vec![0.0; n];
-        let mut im = vec![0.0; n];
-        input.f64_slice_into("spectral frequencies", &mut frequency)?;
-        input.f64_slice_into("spectral phases", &mut phase)?;
-        input.f64_slice_into("spectral target amplitudes", &mut target)?;
-        input.f64_slice_into("spectral amplitude offsets", &mut offset)?;
-        input.f64_slice_into("spectral phasor real parts", &mut re)?;
-        input.f64_slice_into("spectral phasor imaginary parts", &mut im)?;
-        let (lo, hi) = (self.settings.min_frequency, self.settings.max_frequency);
-        if let Some(w) = frequency.iter().find(|w| !(lo..=hi).contains(*w)) {
-            return Err(StateError(format!(
-                "spectral frequency {w} is outside the grid [{lo}, {hi}]"
-            )));
-        }
-        if let Some(a) = target.iter().find(|a| **a < 0.0) {
-            return Err(StateError(format!(
-                "spectral target amplitude {a} is negative"
-            )));
-        }
-        if let Some((r, i)) = re
-            .iter()
-            .zip(&im)
-            .find(|(r, i)| ((*r * *r + *i * *i) - 1.0).abs() > 1e-6)
-        {
-            return Err(StateError(format!(
-                "spectral phasor ({r}, {i}) is not of unit length"
-            )));
-        }
-        self.hs = hs;
-        self.time = time;
-        self.since_resync = since_resync;
-        self.weight = weight;
-        self.frequency = frequency;
-        self.phase = phase;
-        self.target = target;
-        self.offset = offset;
-        self.refresh_derived();
-        self.set_step(rotator_dt);
-        self.update_coefficients();
-        for ((p, r), i) in self.phasors.iter_mut().zip(re).zip(im) {
-            p.re = r;
-            p.im = i;
-        }
-        Ok(())
     }
 
     /// Encounter frequencies and load gains per metre of amplitude from the
@@ -734,6 +624,118 @@ impl SpectralSea {
             out.yaw_moment += p.c_yaw * re;
         }
         out
+    }
+}
+
+impl Persist for SpectralSea {
+    /// Serialize the drawn and evolving state: component count, Hs, time,
+    /// resync counter, rotator step, transition weight, then frequencies,
+    /// phases, target amplitudes, amplitude offsets, phasor real and imaginary
+    /// parts (each a length-prefixed f64 run). Settings and hull are the
+    /// instance's own and are not written.
+    fn save(&self, out: &mut StateWriter) {
+        out.u64(self.frequency.len() as u64);
+        out.f64(self.hs);
+        out.f64(self.time);
+        out.u32(self.since_resync);
+        out.f64(self.rotator_dt);
+        out.f64(self.weight);
+        out.f64_slice(&self.frequency);
+        out.f64_slice(&self.phase);
+        out.f64_slice(&self.target);
+        out.f64_slice(&self.offset);
+        let re: Vec<f64> = self.phasors.iter().map(|p| p.re).collect();
+        let im: Vec<f64> = self.phasors.iter().map(|p| p.im).collect();
+        out.f64_slice(&re);
+        out.f64_slice(&im);
+    }
+
+    /// Restore what [`Persist::save`] wrote. The instance must have
+    /// the same settings and hull as the saved one (build it with `new` and
+    /// any generator, then load); the derived per-component quantities are
+    /// recomputed from them, so the continuation is bit-identical. Everything
+    /// is checked (component count, finite values, frequencies inside the
+    /// grid, unit phasors) before anything is changed: on error the instance
+    /// is untouched.
+    fn load(&mut self, input: &mut StateReader<'_>) -> Result<(), StateError> {
+        let n = self.frequency.len();
+        let count = input.u64("spectral component count")?;
+        if count != n as u64 {
+            return Err(StateError(format!(
+                "spectral sea has {count} components in the state, this instance has {n}"
+            )));
+        }
+        let hs = input.finite_f64("spectral Hs")?;
+        if hs < 0.0 {
+            return Err(StateError(format!("spectral Hs = {hs} is negative")));
+        }
+        let time = input.finite_f64("spectral time")?;
+        let since_resync = input.u32("spectral resync counter")?;
+        if since_resync >= RESYNC_INTERVAL {
+            return Err(StateError(format!(
+                "spectral resync counter {since_resync} is not below {RESYNC_INTERVAL}"
+            )));
+        }
+        let rotator_dt = input.finite_f64("spectral rotator step")?;
+        if rotator_dt < 0.0 {
+            return Err(StateError(format!(
+                "spectral rotator step {rotator_dt} is negative"
+            )));
+        }
+        let weight = input.finite_f64("spectral transition weight")?;
+        if !(0.0..=1.0).contains(&weight) {
+            return Err(StateError(format!(
+                "spectral transition weight {weight} is outside [0, 1]"
+            )));
+        }
+        let mut frequency = vec![0.0; n];
+        let mut phase = vec![0.0; n];
+        let mut target = vec![0.0; n];
+        let mut offset = vec![0.0; n];
+        let mut re = vec![0.0; n];
+        let mut im = vec![0.0; n];
+        input.f64_slice_into("spectral frequencies", &mut frequency)?;
+        input.f64_slice_into("spectral phases", &mut phase)?;
+        input.f64_slice_into("spectral target amplitudes", &mut target)?;
+        input.f64_slice_into("spectral amplitude offsets", &mut offset)?;
+        input.f64_slice_into("spectral phasor real parts", &mut re)?;
+        input.f64_slice_into("spectral phasor imaginary parts", &mut im)?;
+        let (lo, hi) = (self.settings.min_frequency, self.settings.max_frequency);
+        if let Some(w) = frequency.iter().find(|w| !(lo..=hi).contains(*w)) {
+            return Err(StateError(format!(
+                "spectral frequency {w} is outside the grid [{lo}, {hi}]"
+            )));
+        }
+        if let Some(a) = target.iter().find(|a| **a < 0.0) {
+            return Err(StateError(format!(
+                "spectral target amplitude {a} is negative"
+            )));
+        }
+        if let Some((r, i)) = re
+            .iter()
+            .zip(&im)
+            .find(|(r, i)| ((*r * *r + *i * *i) - 1.0).abs() > 1e-6)
+        {
+            return Err(StateError(format!(
+                "spectral phasor ({r}, {i}) is not of unit length"
+            )));
+        }
+        self.hs = hs;
+        self.time = time;
+        self.since_resync = since_resync;
+        self.weight = weight;
+        self.frequency = frequency;
+        self.phase = phase;
+        self.target = target;
+        self.offset = offset;
+        self.refresh_derived();
+        self.set_step(rotator_dt);
+        self.update_coefficients();
+        for ((p, r), i) in self.phasors.iter_mut().zip(re).zip(im) {
+            p.re = r;
+            p.im = i;
+        }
+        Ok(())
     }
 }
 
@@ -1119,13 +1121,13 @@ mod tests {
         }
         assert!(a.in_transition());
         let mut w = StateWriter::new();
-        a.save_state(&mut w);
+        a.save(&mut w);
         let bytes = w.into_bytes();
 
         // A different seed draws different frequencies: load must replace them.
         let mut b = sea_with(&settings, 1.0, 99);
         let mut r = StateReader::new(&bytes);
-        b.load_state(&mut r).unwrap();
+        b.load(&mut r).unwrap();
         r.finish().unwrap();
         assert_eq!(a, b);
         for k in 801..=3800 {
@@ -1140,7 +1142,7 @@ mod tests {
         // the instance untouched.
         let before = b.clone();
         for len in [0, 8, 40, bytes.len() / 2, bytes.len() - 1] {
-            assert!(b.load_state(&mut StateReader::new(&bytes[..len])).is_err());
+            assert!(b.load(&mut StateReader::new(&bytes[..len])).is_err());
             assert_eq!(b, before);
         }
         let mut fewer = sea_with(
@@ -1151,14 +1153,14 @@ mod tests {
             1.0,
             1,
         );
-        let error = fewer.load_state(&mut StateReader::new(&bytes)).unwrap_err();
+        let error = fewer.load(&mut StateReader::new(&bytes)).unwrap_err();
         assert!(error.0.contains("components"), "{error}");
         let mut bad = bytes.clone();
         // The first phase value: count, hs, time, counter(4), dt, weight,
         // frequencies (8 + 8 n), phases length (8).
         let offset = 8 + 8 + 8 + 4 + 8 + 8 + (8 + 8 * 100) + 8;
         bad[offset..offset + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
-        assert!(b.load_state(&mut StateReader::new(&bad)).is_err());
+        assert!(b.load(&mut StateReader::new(&bad)).is_err());
         assert_eq!(b, before);
     }
 

@@ -12,6 +12,7 @@
 //! (first order, `transition_time`), never the filter state: no jump in N_w.
 
 use crate::rng::Pcg64;
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 
 /// Parameters of the paper-mode wave model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,15 +134,21 @@ impl PaperWave {
         let hs = self.gain / self.settings.gain.max(f64::MIN_POSITIVE);
         0.25 * hs * self.settings.natural_frequency * self.x[0]
     }
+}
 
-    /// (x1, x2, gain) for the FMU state.
-    pub fn state(&self) -> [f64; 3] {
-        [self.x[0], self.x[1], self.gain]
+/// The filter state (x1, x2) and the smoothed gain; the settings are
+/// parameters and the discretisation is derived (recomputed at the next step).
+impl Persist for PaperWave {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.x[0]);
+        w.f64(self.x[1]);
+        w.f64(self.gain);
     }
 
-    pub fn set_state(&mut self, state: [f64; 3]) {
-        self.x = [state[0], state[1]];
-        self.gain = state[2];
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.x = [r.finite_f64("wave x1")?, r.finite_f64("wave x2")?];
+        self.gain = r.finite_f64("wave gain")?;
+        Ok(())
     }
 }
 
@@ -174,6 +181,7 @@ fn transition_matrix(w0: f64, damping: f64, h: f64) -> [[f64; 2]; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
 
     fn rms_moment(dt: f64, seconds: f64, seed: i32) -> f64 {
         let mut rng = Pcg64::from_seed(seed);
@@ -183,6 +191,32 @@ mod tests {
             .map(|_| wave.advance(dt, 1.0, &mut rng).powi(2))
             .sum();
         (sum / n as f64).sqrt()
+    }
+
+    #[test]
+    fn save_load_round_trip_continues_bit_identically() {
+        let settings = PaperWaveSettings::default();
+        let mut rng = Pcg64::from_seed(2);
+        let mut a = PaperWave::new(settings, 1.0, &mut rng);
+        for _ in 0..100 {
+            a.advance(0.01, 2.0, &mut rng);
+        }
+        let bytes = saved(&a);
+        let mut b = PaperWave::new(settings, 0.0, &mut Pcg64::from_seed(0));
+        load(&mut b, &bytes).unwrap();
+        let mut rng_b = rng;
+        for _ in 0..100 {
+            let (ma, mb) = (
+                a.advance(0.01, 2.0, &mut rng),
+                b.advance(0.01, 2.0, &mut rng_b),
+            );
+            assert_eq!(ma.to_bits(), mb.to_bits());
+        }
+        assert_eq!(a, b);
+        every_truncation_is_refused(&b, &bytes);
+        for field in 0..3 {
+            assert!(load(&mut b.clone(), &with_nan_at(&bytes, 8 * field)).is_err());
+        }
     }
 
     #[test]
@@ -201,12 +235,11 @@ mod tests {
         for _ in 0..1000 {
             wave.advance(0.01, 0.1, &mut rng);
         }
-        let before = wave.state();
+        let before = wave.gain;
         wave.advance(0.01, 2.0, &mut rng);
-        let after = wave.state();
         // The gain moves by one blend step only (1 % at dt = 0.01 s, 1 s).
         let blend = 1.0 - libm::exp(-0.01f64);
-        assert!((after[2] - (before[2] + (3.7 * 2.0 - before[2]) * blend)).abs() < 1e-12);
+        assert!((wave.gain - (before + (3.7 * 2.0 - before) * blend)).abs() < 1e-12);
     }
 
     fn product(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
