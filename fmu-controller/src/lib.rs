@@ -1,7 +1,7 @@
 //! `AuvHeadingController`: the multi-strategy AUV heading controller as an
 //! FMI 2.0 co-simulation FMU.
 //!
-//! Model code ([`angles`], [`rate_filter`], [`pid`], [`controller`], ...) is
+//! Model code ([`angles`], [`rate_filter`], [`pid`], [`params`], [`controller`], ...) is
 //! plain Rust, tested without FFI; each stateful component implements
 //! [`fmi2::Persist`] beside itself for the FMU state. [`fmi`] is the thin
 //! adapter with the variable table.
@@ -17,6 +17,7 @@ pub mod foadrc;
 pub mod fractional;
 pub mod manoeuvre;
 pub mod nlsef;
+pub mod params;
 #[cfg(test)]
 mod persist_tests;
 pub mod pid;

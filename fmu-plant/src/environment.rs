@@ -76,6 +76,7 @@ pub struct Environment {
 }
 
 impl Environment {
+    #[inline]
     pub(crate) fn time_of_next_ns(&self) -> u64 {
         self.index * self.period_ns
     }

@@ -1,6 +1,7 @@
 //! The heading plant: hull (Eq. 12), rudder servo, sea state, waves, current
 //! and heading sensor, integrated with fixed-step RK4 sub-steps inside each
-//! communication step.
+//! communication step. The disturbances come from the environment grid
+//! ([`crate::environment`]); the stages' sin and cos from [`crate::trig`].
 
 use crate::current::{Current, CurrentSettings, CurrentStep};
 use crate::environment::{stream, Environment, EnvironmentSample};
@@ -545,10 +546,6 @@ impl Plant {
     /// Heading as the sensor reported it at the last communication point, rad.
     pub fn heading_measured(&self) -> f64 {
         self.heading_measured
-    }
-
-    pub fn set_heading_measured(&mut self, value: f64) {
-        self.heading_measured = value;
     }
 }
 
