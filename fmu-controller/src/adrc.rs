@@ -96,3 +96,14 @@ impl Persist for Adrc {
         self.td.load(r)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        round_trips_and_refuses(&Adrc::new(2.0), &Adrc::new(0.0), 3);
+    }
+}

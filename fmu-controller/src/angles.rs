@@ -59,6 +59,14 @@ impl Persist for HeadingUnwrapper {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn unwrapper_save_load_round_trip_and_refusals() {
+        let mut a = HeadingUnwrapper::new(6.0);
+        a.update(0.2);
+        round_trips_and_refuses(&a, &HeadingUnwrapper::default(), 1);
+    }
 
     #[test]
     fn ssa_is_smallest_signed() {

@@ -107,6 +107,18 @@ impl Persist for Eso {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        let eso = Eso {
+            z1: 10.0,
+            z2: -0.5,
+            z3: 0.25,
+            known: 0.125,
+        };
+        round_trips_and_refuses(&eso, &Eso::new(0.0), 4);
+    }
 
     #[test]
     fn fal_is_continuous_at_delta_and_odd() {

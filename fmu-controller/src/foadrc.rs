@@ -75,7 +75,7 @@ pub fn shape_rate_error(e: f64, band: f64, exponent: f64) -> f64 {
 }
 
 /// FOADRC state: TD and the two fractional operators (memory allocated here).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Foadrc {
     pub td: TrackingDifferentiator,
     pub integral: FractionalOperator,
@@ -133,6 +133,21 @@ impl Persist for Foadrc {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        let p = FoadrcParams {
+            memory: 20,
+            ..FoadrcParams::defaults(0.3)
+        };
+        let mut a = Foadrc::new(&p, 5.0, 0.01);
+        for k in 0..30 {
+            a.integral.update(k as f64);
+            a.derivative.update(-(k as f64));
+        }
+        round_trips_and_refuses(&a, &Foadrc::new(&p, 0.0, 0.01), 3);
+    }
 
     #[test]
     fn the_rate_shaping_is_linear_inside_the_band_and_superlinear_beyond() {

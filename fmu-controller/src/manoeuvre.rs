@@ -102,6 +102,17 @@ impl Persist for ManoeuvreDetector {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        let p = ManoeuvreParams::default();
+        let mut a = ManoeuvreDetector::new(&p, 3.0, 0.01);
+        for _ in 0..20 {
+            a.holding(&p, 1.0, 0.5);
+        }
+        round_trips_and_refuses(&a, &ManoeuvreDetector::new(&p, 0.0, 0.01), 4);
+    }
 
     #[test]
     fn a_wave_motion_holds_and_a_turn_does_not() {

@@ -33,3 +33,24 @@ pub fn with_nan_at(bytes: &[u8], offset: usize) -> Vec<u8> {
     bad[offset..offset + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
     bad
 }
+
+/// `component` saves and loads into `fresh` as an equal value; every
+/// truncation is refused, and so is a NaN in each of its `floats` leading
+/// f64 fields.
+pub fn round_trips_and_refuses<T>(component: &T, fresh: &T, floats: usize)
+where
+    T: Persist + Clone + PartialEq + std::fmt::Debug,
+{
+    let bytes = saved(component);
+    let mut restored = fresh.clone();
+    load(&mut restored, &bytes).unwrap();
+    assert_eq!(&restored, component);
+    every_truncation_is_refused(fresh, &bytes);
+    for field in 0..floats {
+        let bad = with_nan_at(&bytes, 8 * field);
+        assert!(
+            load(&mut fresh.clone(), &bad).is_err(),
+            "NaN in field {field}"
+        );
+    }
+}

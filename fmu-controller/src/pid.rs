@@ -97,6 +97,12 @@ impl Persist for Pid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        round_trips_and_refuses(&Pid { integral: 0.7 }, &Pid::default(), 1);
+    }
 
     #[test]
     fn proportional_and_derivative_signs() {

@@ -157,7 +157,7 @@ pub fn pid_command(
 }
 
 /// One candidate's law with its own observer.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum CandidateLaw {
     Pid { pid: Pid, filter: RateFilter },
     Adrc { adrc: Adrc, eso: Eso },
@@ -165,7 +165,7 @@ pub enum CandidateLaw {
 }
 
 /// A candidate in closed loop with the nominal model.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ShadowLoop {
     pub law: CandidateLaw,
     /// Shadow sway velocity, m/s.
@@ -295,5 +295,37 @@ impl Persist for ShadowLoop {
             }
         }
         self.cost.load(r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+    use crate::supervisor::{ADRC, FOADRC, PID};
+
+    #[test]
+    fn save_load_round_trip_continues_bit_identically() {
+        use crate::persist_tests::{load, saved};
+        let params = crate::params::ControllerParams::default();
+        let laws = params.laws;
+        for strategy in [PID, ADRC, FOADRC] {
+            let fresh = ShadowLoop::new(strategy, &laws, params.cost, 50);
+            let mut a = fresh.clone();
+            for k in 0..200 {
+                a.step(&laws, 0.1 * (k % 7) as f64);
+            }
+            round_trips_and_refuses(&a, &fresh, 4);
+            let mut b = fresh.clone();
+            load(&mut b, &saved(&a)).unwrap();
+            for _ in 0..200 {
+                assert_eq!(a.step(&laws, 0.3).to_bits(), b.step(&laws, 0.3).to_bits());
+            }
+        }
+        round_trips_and_refuses(
+            &DisturbanceObserver { v: 0.4 },
+            &DisturbanceObserver::default(),
+            1,
+        );
     }
 }

@@ -232,6 +232,29 @@ impl Persist for Supervisor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        use crate::persist_tests::{load, saved};
+        let a = Supervisor {
+            active: FOADRC,
+            since_switch: 12.5,
+            switch_count: 3,
+            offset: -0.5,
+            waiting: 0.25,
+        };
+        let fresh = Supervisor::new(PID);
+        round_trips_and_refuses(&a, &fresh, 0);
+        let bytes = saved(&a);
+        for (at, value) in [(0, 0), (0, 4), (12, -1)] {
+            let mut bad = bytes.clone();
+            bad[at..at + 4].copy_from_slice(&i32::to_le_bytes(value));
+            assert!(load(&mut fresh.clone(), &bad).is_err(), "{value} at {at}");
+        }
+        let bad = crate::persist_tests::with_nan_at(&bytes, 4);
+        assert!(load(&mut fresh.clone(), &bad).is_err());
+    }
 
     fn seen(costs: [f64; 3], preferred: i32, saturated: bool) -> Observation {
         Observation {

@@ -113,6 +113,17 @@ impl Persist for TrackingDifferentiator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        let td = TrackingDifferentiator {
+            v1: 1.5,
+            v2: -0.3,
+            acceleration: 0.2,
+        };
+        round_trips_and_refuses(&td, &TrackingDifferentiator::new(0.0), 3);
+    }
     use crate::rng_for_tests::Lcg;
 
     #[test]
