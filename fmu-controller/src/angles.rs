@@ -2,6 +2,8 @@
 //! angle, and laws run on an unwrapped heading so that a 300 deg reference and
 //! the 0/360 deg crossing need no special cases.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 use std::f64::consts::{PI, TAU};
 
 /// Smallest signed angle equivalent to `angle`, in (-pi, pi].
@@ -43,9 +45,28 @@ impl HeadingUnwrapper {
     }
 }
 
+impl Persist for HeadingUnwrapper {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.unwrapped);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.unwrapped = r.finite_f64("unwrapped heading")?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn unwrapper_save_load_round_trip_and_refusals() {
+        let mut a = HeadingUnwrapper::new(6.0);
+        a.update(0.2);
+        round_trips_and_refuses(&a, &HeadingUnwrapper::default(), 1);
+    }
 
     #[test]
     fn ssa_is_smallest_signed() {

@@ -8,6 +8,8 @@
 //! beta = (3 w0, 3 w0^2, w0^3) (Gao 2003), the default (the
 //! nonlinear ESO is unusable with 0.05 deg sensor noise).
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// fal(e, alpha, delta) (Eq. 19): |e|^alpha sign(e) outside |e| <= delta,
 /// linear e / delta^(1 - alpha) inside.
 #[inline]
@@ -85,9 +87,38 @@ impl Eso {
     }
 }
 
+/// z1, z2, z3 and the known part of the last update.
+impl Persist for Eso {
+    fn save(&self, w: &mut StateWriter) {
+        for x in [self.z1, self.z2, self.z3, self.known] {
+            w.f64(x);
+        }
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.z1 = r.finite_f64("ESO z1")?;
+        self.z2 = r.finite_f64("ESO z2")?;
+        self.z3 = r.finite_f64("ESO z3")?;
+        self.known = r.finite_f64("ESO known part")?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        let eso = Eso {
+            z1: 10.0,
+            z2: -0.5,
+            z3: 0.25,
+            known: 0.125,
+        };
+        round_trips_and_refuses(&eso, &Eso::new(0.0), 4);
+    }
 
     #[test]
     fn fal_is_continuous_at_delta_and_odd() {

@@ -13,6 +13,8 @@
 //! limit turns the stiff linear law into a relay behind the 30 deg/s rate
 //! limit, and the loop locks into a +-20 deg oscillation at the wave period.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 use crate::eso::Eso;
 use crate::fractional::{FractionalMethod, FractionalOperator};
 use crate::td::TrackingDifferentiator;
@@ -73,7 +75,7 @@ pub fn shape_rate_error(e: f64, band: f64, exponent: f64) -> f64 {
 }
 
 /// FOADRC state: TD and the two fractional operators (memory allocated here).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Foadrc {
     pub td: TrackingDifferentiator,
     pub integral: FractionalOperator,
@@ -113,9 +115,39 @@ impl Foadrc {
     }
 }
 
+/// The TD, then the fractional integral's and derivative's memories.
+impl Persist for Foadrc {
+    fn save(&self, w: &mut StateWriter) {
+        self.td.save(w);
+        self.integral.save(w);
+        self.derivative.save(w);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.td.load(r)?;
+        self.integral.load(r)?;
+        self.derivative.load(r)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        let p = FoadrcParams {
+            memory: 20,
+            ..FoadrcParams::defaults(0.3)
+        };
+        let mut a = Foadrc::new(&p, 5.0, 0.01);
+        for k in 0..30 {
+            a.integral.update(k as f64);
+            a.derivative.update(-(k as f64));
+        }
+        round_trips_and_refuses(&a, &Foadrc::new(&p, 0.0, 0.01), 3);
+    }
 
     #[test]
     fn the_rate_shaping_is_linear_inside_the_band_and_superlinear_beyond() {

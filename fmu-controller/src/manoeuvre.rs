@@ -12,6 +12,8 @@
 //! and a step's error stand far outside. The filters start on the error of
 //! the first sample, so a run that begins on its reference holds at once.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// Detector settings (degrees, as the laws).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ManoeuvreParams {
@@ -78,9 +80,39 @@ impl ManoeuvreDetector {
     }
 }
 
+/// Both filters' stages; the blend follows from the parameters.
+impl Persist for ManoeuvreDetector {
+    fn save(&self, w: &mut StateWriter) {
+        for x in self.error.stages.iter().chain(&self.rate.stages) {
+            w.f64(*x);
+        }
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        for x in self.error.stages.iter_mut() {
+            *x = r.finite_f64("manoeuvre error filter")?;
+        }
+        for x in self.rate.stages.iter_mut() {
+            *x = r.finite_f64("manoeuvre rate filter")?;
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        let p = ManoeuvreParams::default();
+        let mut a = ManoeuvreDetector::new(&p, 3.0, 0.01);
+        for _ in 0..20 {
+            a.holding(&p, 1.0, 0.5);
+        }
+        round_trips_and_refuses(&a, &ManoeuvreDetector::new(&p, 0.0, 0.01), 4);
+    }
 
     #[test]
     fn a_wave_motion_holds_and_a_turn_does_not() {

@@ -2,6 +2,8 @@
 //! integration (anti-windup) and the derivative taken on the filtered
 //! measured heading rate, so a reference step gives no derivative kick.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// PID gains and limits (radians; defaults and their reasons: docs/design.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PidGains {
@@ -80,9 +82,27 @@ impl Pid {
     }
 }
 
+/// The integral; the gains are parameters.
+impl Persist for Pid {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.integral);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.integral = r.finite_f64("PID integral")?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        round_trips_and_refuses(&Pid { integral: 0.7 }, &Pid::default(), 1);
+    }
 
     #[test]
     fn proportional_and_derivative_signs() {

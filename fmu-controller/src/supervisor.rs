@@ -14,6 +14,8 @@
 //! old command and the difference decays (first order, `transfer_time`)
 //! onto the new law.
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// Strategy codes.
 pub const PID: i32 = 1;
 pub const ADRC: i32 = 2;
@@ -195,9 +197,64 @@ impl Supervisor {
     }
 }
 
+/// The active law (1..3), timers, switch count (never negative) and offset.
+impl Persist for Supervisor {
+    fn save(&self, w: &mut StateWriter) {
+        w.i32(self.active);
+        w.f64(self.since_switch);
+        w.i32(self.switch_count);
+        w.f64(self.offset);
+        w.f64(self.waiting);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        let active = r.i32("supervisor active strategy")?;
+        if !(PID..=FOADRC).contains(&active) {
+            return Err(StateError(format!(
+                "supervisor active strategy {active} is outside {PID}..{FOADRC}"
+            )));
+        }
+        self.active = active;
+        self.since_switch = r.finite_f64("supervisor time since switch")?;
+        let switch_count = r.i32("supervisor switch count")?;
+        if switch_count < 0 {
+            return Err(StateError(format!(
+                "supervisor switch count {switch_count} is negative"
+            )));
+        }
+        self.switch_count = switch_count;
+        self.offset = r.finite_f64("supervisor offset")?;
+        self.waiting = r.finite_f64("supervisor waiting time")?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        use crate::persist_tests::{load, saved};
+        let a = Supervisor {
+            active: FOADRC,
+            since_switch: 12.5,
+            switch_count: 3,
+            offset: -0.5,
+            waiting: 0.25,
+        };
+        let fresh = Supervisor::new(PID);
+        round_trips_and_refuses(&a, &fresh, 0);
+        let bytes = saved(&a);
+        for (at, value) in [(0, 0), (0, 4), (12, -1)] {
+            let mut bad = bytes.clone();
+            bad[at..at + 4].copy_from_slice(&i32::to_le_bytes(value));
+            assert!(load(&mut fresh.clone(), &bad).is_err(), "{value} at {at}");
+        }
+        let bad = crate::persist_tests::with_nan_at(&bytes, 4);
+        assert!(load(&mut fresh.clone(), &bad).is_err());
+    }
 
     fn seen(costs: [f64; 3], preferred: i32, saturated: bool) -> Observation {
         Observation {

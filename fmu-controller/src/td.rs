@@ -6,6 +6,8 @@
 //! fst with `a` scaled by h (d = r h^2 in fhan, delta = r h in fst). The first
 //! argument is `v1 - v` (not `v - v1`).
 
+use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+
 /// sign(x) with sign(0) = 0, as in Han's formulas.
 #[inline]
 fn sign(x: f64) -> f64 {
@@ -92,9 +94,36 @@ impl TrackingDifferentiator {
     }
 }
 
+/// v1, v2 and the last acceleration.
+impl Persist for TrackingDifferentiator {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(self.v1);
+        w.f64(self.v2);
+        w.f64(self.acceleration);
+    }
+
+    fn load(&mut self, r: &mut StateReader<'_>) -> Result<(), StateError> {
+        self.v1 = r.finite_f64("TD v1")?;
+        self.v2 = r.finite_f64("TD v2")?;
+        self.acceleration = r.finite_f64("TD acceleration")?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::persist_tests::round_trips_and_refuses;
+
+    #[test]
+    fn save_load_round_trip_and_refusals() {
+        let td = TrackingDifferentiator {
+            v1: 1.5,
+            v2: -0.3,
+            acceleration: 0.2,
+        };
+        round_trips_and_refuses(&td, &TrackingDifferentiator::new(0.0), 3);
+    }
     use crate::rng_for_tests::Lcg;
 
     #[test]
