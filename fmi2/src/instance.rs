@@ -46,10 +46,20 @@ const NONE: u16 = u16::MAX;
 
 impl VariableIndex {
     fn new<M>(table: &[Variable<M>]) -> VariableIndex {
+        // Sized in one pass, filled in a second: one allocation per type
+        // (this runs in every fmi2Instantiate).
+        let len = |ty: VarType| {
+            table
+                .iter()
+                .filter(|v| v.var_type() == ty)
+                .map(|v| v.value_reference as usize + 1)
+                .max()
+                .unwrap_or(0)
+        };
         let mut index = VariableIndex {
-            real: Vec::new(),
-            integer: Vec::new(),
-            boolean: Vec::new(),
+            real: vec![NONE; len(VarType::Real)],
+            integer: vec![NONE; len(VarType::Integer)],
+            boolean: vec![NONE; len(VarType::Boolean)],
         };
         for (row, v) in table.iter().enumerate() {
             let map = match v.var_type() {
@@ -57,11 +67,7 @@ impl VariableIndex {
                 VarType::Integer => &mut index.integer,
                 VarType::Boolean => &mut index.boolean,
             };
-            let vr = v.value_reference as usize;
-            if map.len() <= vr {
-                map.resize(vr + 1, NONE);
-            }
-            map[vr] = row as u16;
+            map[v.value_reference as usize] = row as u16;
         }
         index
     }

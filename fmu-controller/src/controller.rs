@@ -11,7 +11,7 @@
 use crate::adrc::Adrc;
 use crate::angles::HeadingUnwrapper;
 use crate::eso::Eso;
-use crate::foadrc::Foadrc;
+use crate::foadrc::{Foadrc, FoadrcParams};
 use crate::manoeuvre::ManoeuvreDetector;
 use crate::params::ControllerParams;
 use crate::pid::Pid;
@@ -105,8 +105,19 @@ pub struct Controller {
 impl Default for Controller {
     fn default() -> Self {
         let params = ControllerParams::default();
+        // Initialization builds every law for the parameters then in force;
+        // until then a one-sample fractional memory keeps fmi2Instantiate
+        // cheap (the default 1000-sample operators were 90 % of its cost).
+        // The model state is serialized only once initialized.
+        let unconfigured = LawParams {
+            foadrc: FoadrcParams {
+                memory: 1,
+                ..params.laws.foadrc
+            },
+            ..params.laws
+        };
         let mut controller = Controller {
-            real: RealLoop::new(&params.laws, 0.0),
+            real: RealLoop::new(&unconfigured, 0.0),
             shadows: Vec::new(),
             supervisor: Supervisor::new(PID),
             manoeuvre: ManoeuvreDetector::default(),
