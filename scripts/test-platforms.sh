@@ -24,7 +24,7 @@ cargo run --quiet --release -p fmu-build -- --platforms linux64,win64 --out "$RE
 
 echo "== linux64 (glibc >= 2.17): ABI, cross-check and reliability suites"
 FMI2_BINARY_DIR="$RELEASE_DIR/binaries/linux64" \
-    cargo test --quiet -p fmu-plant -p fmu-controller --test abi --test reliability
+    cargo test --quiet -p fmu-conformance --test abi --test reliability
 
 echo "== win64 under Wine: unit tests, ABI, cross-check and reliability suites"
 # The release profile shares the standard library fmu-build just compiled.
@@ -34,7 +34,7 @@ CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc \
 CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUNNER="$PWD/tools/wine/run.sh" \
 RUSTC="$WIN64_RUSTC" RUSTC_BOOTSTRAP=1 \
     "$WIN64_CARGO" test --quiet --release --target x86_64-pc-windows-gnu \
-    -Zbuild-std=std,panic_unwind -p fmu-plant -p fmu-controller --lib --test abi --test reliability
+    -Zbuild-std=std,panic_unwind -p fmu-plant -p fmu-controller -p fmu-conformance --lib --test abi --test reliability
 
 echo "== FMPy on the release FMUs"
 AUV_FMU_DIR="$RELEASE_DIR" AUV_PORTABLE_FMUS=1 "$PYTHON" -m pytest -q \

@@ -13,24 +13,24 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 calls=${1:-10000000}
 status=0
-for package in fmu-plant fmu-controller; do
-    case $package in
-        fmu-plant) default_seed=0x0F1A0002 ;;
-        fmu-controller) default_seed=0x0C7A0002 ;;
+for fmu in plant controller; do
+    case $fmu in
+        plant) default_seed=0x0F1A0002 ;;
+        controller) default_seed=0x0C7A0002 ;;
     esac
     seed=${2:-$default_seed}
-    echo "== $package: $calls calls, seed $seed"
+    echo "== $fmu: $calls calls, seed $seed"
     start=$(date +%s)
     out=$(mktemp)
-    if FUZZ_CALLS=$calls FUZZ_SEED=$seed cargo test -p "$package" --test reliability \
-        --quiet -- --exact fuzz_random_call_sequences --nocapture >"$out" 2>&1; then
+    if FUZZ_CALLS=$calls FUZZ_SEED=$seed cargo test -p fmu-conformance --test reliability \
+        --quiet -- --exact "$fmu::fuzz_random_call_sequences" --nocapture >"$out" 2>&1; then
         result=ok
     else
         result=FAILED
         status=1
     fi
     grep -vE "^running|^$|^test result|^\.|^test " "$out" | sed -n '1,60p'
-    echo "   $package: $result, $(( $(date +%s) - start )) s wall clock including the build"
+    echo "   $fmu: $result, $(( $(date +%s) - start )) s wall clock including the build"
     [ "$result" = ok ] || tail -n 40 "$out"
     rm -f "$out"
 done

@@ -6,7 +6,7 @@
 //!
 //! The binary under test is the cdylib that `cargo bench` built for this
 //! bench (`target/release/deps/libfmu_controller.so`, next to the bench
-//! binary; see `fmi2::conformance::cdylib_path`), loaded with `fmi2::loader`
+//! binary; see `fmi2_testkit::binary::cdylib_path`), loaded with `fmi2_testkit::loader`
 //! and driven only through its C symbols. Parameters are set with
 //! `fmi2SetInteger`/`fmi2SetReal` by value references looked up in
 //! `Controller::VARIABLES`. The inputs are held (reference 8 deg, heading
@@ -28,11 +28,11 @@
 //! and compares the loop step over the first minute with the step after one
 //! simulated hour.
 
-use fmi2::bench::{median, Case, Stepper, H, HOUR};
-use fmi2::conformance::{cdylib_path, value_reference};
-use fmi2::counting_allocator::CountingAllocator;
-use fmi2::loader::{Library, Slave};
 use fmi2::{Model, Status};
+use fmi2_testkit::bench::{median, Case, Stepper, H, HOUR};
+use fmi2_testkit::binary::{cdylib_path, value_reference};
+use fmi2_testkit::counting_allocator::CountingAllocator;
+use fmi2_testkit::loader::{Library, Slave};
 use fmu_controller::Controller;
 use fmu_plant::Plant;
 use std::time::{Duration, Instant};
@@ -237,7 +237,7 @@ fn calm_closed_loop(controller: &Library, plant: &Library) {
 }
 
 fn main() {
-    if let Some(library) = fmi2::bench::main::<Fmu>(CRATE, CASES, MEMORY_BUDGET) {
+    if let Some(library) = fmi2_testkit::bench::main::<Fmu>(CRATE, CASES, MEMORY_BUDGET) {
         let plant = Library::load(&cdylib_path("fmu_plant")).expect("load the plant cdylib");
         calm_closed_loop(&library, &plant);
     }

@@ -5,7 +5,7 @@
 //!
 //! The binary under test is the cdylib that `cargo bench` built for this
 //! bench (`target/release/deps/libfmu_plant.so`, next to the bench binary;
-//! see `fmi2::conformance::cdylib_path`), loaded with `fmi2::loader` and
+//! see `fmi2_testkit::binary::cdylib_path`), loaded with `fmi2_testkit::loader` and
 //! driven only through its C symbols. Parameters are set with
 //! `fmi2SetInteger` by value references looked up in `Plant::VARIABLES`.
 //!
@@ -19,8 +19,8 @@
 //! the cost over the first simulated minute and after one simulated hour, the
 //! bytes per instance, and the allocations made by 10 000 steps.
 
-use fmi2::bench::Case;
-use fmi2::counting_allocator::CountingAllocator;
+use fmi2_testkit::bench::Case;
+use fmi2_testkit::counting_allocator::CountingAllocator;
 use fmu_plant::Plant;
 
 #[global_allocator]
@@ -73,5 +73,5 @@ const CASES: &[Case] = &[
 ];
 
 fn main() {
-    fmi2::bench::main::<Fmu>(CRATE, CASES, MEMORY_BUDGET);
+    fmi2_testkit::bench::main::<Fmu>(CRATE, CASES, MEMORY_BUDGET);
 }

@@ -11,9 +11,9 @@
 //! is the cost of one `fmi2DoStep`, in instructions. GUID defaults to the
 //! current sources' (give another to drive an older build).
 
-use fmi2::conformance::value_reference;
-use fmi2::loader::{Library, Slave};
 use fmi2::{Model, Status};
+use fmi2_testkit::binary::value_reference;
+use fmi2_testkit::loader::{Library, Slave};
 use fmu_controller::Controller;
 use fmu_plant::Plant;
 use std::path::Path;

@@ -488,12 +488,12 @@ mod tests {
 
     #[test]
     fn variable_table_is_consistent() {
-        fmi2::description::check_table::<Controller>().unwrap();
+        fmi2_description::check_table::<Controller>().unwrap();
     }
 
     #[test]
     fn checked_in_model_description_matches_the_generator() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription");
-        fmi2::description::check_generated_files::<Controller>(&dir).unwrap();
+        fmi2_description::check_generated_files::<Controller>(&dir).unwrap();
     }
 }

@@ -574,12 +574,12 @@ mod tests {
 
     #[test]
     fn variable_table_is_consistent() {
-        fmi2::description::check_table::<Plant>().unwrap();
+        fmi2_description::check_table::<Plant>().unwrap();
     }
 
     #[test]
     fn checked_in_model_description_matches_the_generator() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription");
-        fmi2::description::check_generated_files::<Plant>(&dir).unwrap();
+        fmi2_description::check_generated_files::<Plant>(&dir).unwrap();
     }
 }

@@ -2,9 +2,9 @@
 //! not allocate, in every wave and hull mode: a counting global allocator
 //! proves it. One test per binary, so no other test thread allocates meanwhile.
 
-use fmi2::conformance::value_reference;
-use fmi2::counting_allocator::{assert_stepping_does_not_allocate, CountingAllocator};
 use fmi2::Status;
+use fmi2_testkit::binary::value_reference;
+use fmi2_testkit::counting_allocator::{assert_stepping_does_not_allocate, CountingAllocator};
 use fmu_plant::Plant;
 
 #[global_allocator]

@@ -5,7 +5,7 @@
 
 use crate::conformance as abi;
 use crate::fuzz::{self, FuzzConfig, FuzzReport};
-use crate::Model;
+use fmi2::Model;
 use std::path::Path;
 
 /// Items 1 and 2: fuzzes the binary of `M` at `library` with `cfg` and
@@ -78,20 +78,15 @@ pub fn no_memory_growth<M: Model>(library: &Path, warm_up: u64, cycles: u64, sla
 }
 
 /// Item 4: what tools/leak_check.sh runs under valgrind, short versions of
-/// the other checks of `M` (`O` is the other FMU, at `other_library`):
-/// `memory_cycles` instance lives, a fuzz run with `cfg` (no violation),
-/// hostile and pre-initialization state blobs, 16 instances on 8 threads.
-pub fn leak_check_driver<M: Model, O: Model>(
-    library: &Path,
-    other_library: &Path,
-    cfg: &FuzzConfig,
-    memory_cycles: u64,
-) {
+/// the other checks of `M`: `memory_cycles` instance lives, a fuzz run with
+/// `cfg` (no violation), pre-initialization state blobs, 16 instances on 8
+/// threads. The hostile-blob check, which needs the other FMUs, is run by
+/// the caller.
+pub fn leak_check_driver<M: Model>(library: &Path, cfg: &FuzzConfig, memory_cycles: u64) {
     abi::memory_cycles::<M>(library, 0, memory_cycles);
     let report = fuzz::fuzz::<M>(library, cfg);
     println!("{report}");
     assert_eq!(report.violations, 0, "{report}");
-    abi::hostile_state_blobs::<M, O>(library, other_library);
     abi::fmu_state_before_initialization::<M>(library);
     abi::parallel_instances_migrating::<M>(library, 16, 8);
 }

@@ -3,7 +3,7 @@
 //!
 //! ```ignore
 //! #[global_allocator]
-//! static ALLOCATOR: fmi2::counting_allocator::CountingAllocator = fmi2::counting_allocator::CountingAllocator;
+//! static ALLOCATOR: fmi2_testkit::counting_allocator::CountingAllocator = fmi2_testkit::counting_allocator::CountingAllocator;
 //! ```
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -87,15 +87,15 @@ pub fn count(body: impl FnOnce()) -> usize {
 /// (after `configure` set its parameters, initialization, and one warm-up
 /// step). `step(instance, k)` does what a master does at step k: set inputs,
 /// `fmi2DoStep`, get outputs. Panics if any call fails.
-pub fn allocations_while_stepping<M: crate::Model>(
-    configure: impl FnOnce(&mut crate::Instance<M>),
-    mut step: impl FnMut(&mut crate::Instance<M>, u64),
+pub fn allocations_while_stepping<M: fmi2::Model>(
+    configure: impl FnOnce(&mut fmi2::Instance<M>),
+    mut step: impl FnMut(&mut fmi2::Instance<M>, u64),
     steps: u64,
 ) -> usize {
-    use crate::Status;
+    use fmi2::Status;
     let guid = M::GUID;
-    let logger = crate::Logger::silent();
-    let mut instance = crate::Instance::<M>::instantiate(Some(guid), 1, None, logger)
+    let logger = fmi2::Logger::silent();
+    let mut instance = fmi2::Instance::<M>::instantiate(Some(guid), 1, None, logger)
         .expect("instantiate with the FMU's own GUID");
     configure(&mut instance);
     assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
@@ -111,11 +111,11 @@ pub fn allocations_while_stepping<M: crate::Model>(
 /// `name(case)` says which case failed. First asserts that the counter sees
 /// allocations at all, so a binary without [`CountingAllocator`] as its
 /// global allocator cannot pass.
-pub fn assert_stepping_does_not_allocate<M: crate::Model, C: Copy>(
+pub fn assert_stepping_does_not_allocate<M: fmi2::Model, C: Copy>(
     cases: &[C],
     name: impl Fn(C) -> String,
-    configure: impl Fn(&mut crate::Instance<M>, C),
-    mut step: impl FnMut(&mut crate::Instance<M>, u64),
+    configure: impl Fn(&mut fmi2::Instance<M>, C),
+    mut step: impl FnMut(&mut fmi2::Instance<M>, u64),
     steps: u64,
 ) {
     assert!(

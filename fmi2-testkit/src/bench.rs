@@ -5,11 +5,11 @@
 //! lists its cases and calls [`run_case`] and [`print_table`]; the bench
 //! binary installs [`crate::counting_allocator::CountingAllocator`].
 
-use crate::conformance::value_reference;
+use crate::binary::{cdylib_path, load, value_reference};
 use crate::counting_allocator::{allocations, live_bytes};
 use crate::loader::{Library, Slave};
-use crate::{Instance, Logger, Model, Status};
 use criterion::Criterion;
+use fmi2::{Instance, Logger, Model, Status};
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
@@ -235,8 +235,8 @@ pub fn print_table<M: Model>(rows: &[Row], memory_budget: usize) {
 /// a caller's extra measurements.
 pub fn main<M: Model>(crate_name: &str, cases: &[Case], memory_budget: usize) -> Option<Library> {
     let test_mode = std::env::args().any(|a| a == "--test" || a == "--list");
-    let path = crate::conformance::cdylib_path(crate_name);
-    let library = Library::load(&path).expect("load the cdylib under test");
+    let path = cdylib_path(crate_name);
+    let library = load(&path);
     if !test_mode {
         println!("binary under test: {}", path.display());
     }

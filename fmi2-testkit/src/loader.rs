@@ -1,8 +1,8 @@
-//! Load a built FMU binary through its C symbols (feature `loader`): the ABI
+//! Load a built FMU binary through its C symbols: the ABI
 //! tests and the packager's GUID check drive the real `.so` with this, exactly
 //! as an importer would.
 
-use crate::types::{CallbackFunctions, Component, FmuState, Status};
+use fmi2::types::{CallbackFunctions, Component, FmuState, Status};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::Path;
 use std::sync::Mutex;
@@ -253,7 +253,7 @@ impl<'l> Slave<'l> {
         let component = unsafe {
             (library.api.instantiate)(
                 name.as_ptr(),
-                crate::types::FMI2_CO_SIMULATION,
+                fmi2::types::FMI2_CO_SIMULATION,
                 guid.as_ptr(),
                 c"file:///tmp".as_ptr(),
                 &*callbacks,

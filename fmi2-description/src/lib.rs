@@ -1,9 +1,9 @@
 //! modelDescription.xml, the GUID, and `documentation/index.html`, all
 //! generated from a model's variable table (`serde` + `quick-xml`).
 
-use crate::logger::Category;
-use crate::model::Model;
-use crate::variables::{format_real, Access, Causality, Variable};
+use fmi2::logger::Category;
+use fmi2::model::Model;
+use fmi2::variables::{format_real, Access, Causality, Variable};
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 use std::path::Path;
@@ -506,7 +506,7 @@ pub fn check_table<M: Model>() -> Result<(), String> {
         } else if v.display_unit.is_some() {
             problems.push(format!("{}: display unit without unit", v.name));
         }
-        if v.var_type() == crate::variables::VarType::Real && v.unit.is_none() {
+        if v.var_type() == fmi2::variables::VarType::Real && v.unit.is_none() {
             problems.push(format!("{}: Real variable without unit", v.name));
         }
         if v.has_start() {

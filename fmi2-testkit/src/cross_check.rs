@@ -13,9 +13,9 @@
 //! `math.isclose` with its default relative tolerance 1e-9.
 
 use crate::loader::{Library, Slave};
-use crate::model::Model;
-use crate::variables::{Access, Causality, Variability};
-use crate::Status;
+use fmi2::model::Model;
+use fmi2::variables::{Access, Causality, Variability};
+use fmi2::Status;
 use std::path::Path;
 
 /// One CSV table: the header and the rows, every value parsed as f64

@@ -1,0 +1,189 @@
+//! The exported symbols: exactly the FMI 2.0 functions, in the ELF or PE export table and through `dlsym`.
+
+use super::*;
+
+/// Names an FMI 2.0 co-simulation FMU must not export.
+const NOT_EXPORTED: &[&str] = &[
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi3InstantiateCoSimulation",
+    "fmi3GetVersion",
+    "rust_eh_personality",
+    "main",
+];
+
+/// The library resolves every one of [`EXPORTED_FUNCTIONS`] and nothing
+/// else: no Model Exchange or FMI 3 names, and (`nm -D --defined-only`, if
+/// `nm` is installed) its defined dynamic symbols are exactly those 34
+/// functions. `fmi2GetVersion` is "2.0", `fmi2GetTypesPlatform` "default", and
+/// the binary accepts `M`'s GUID.
+pub fn exported_symbols<M: Model>(library: &Path) {
+    let names: BTreeSet<&str> = EXPORTED_FUNCTIONS.iter().copied().collect();
+    assert_eq!(names.len(), 34, "EXPORTED_FUNCTIONS has duplicates");
+
+    let lib = load(library); // resolves all 34 or fails
+                             // SAFETY: both return static NUL-terminated strings.
+    let (version, platform) = unsafe {
+        (
+            CStr::from_ptr((lib.api.get_version)()),
+            CStr::from_ptr((lib.api.get_types_platform)()),
+        )
+    };
+    assert_eq!(version, c"2.0", "fmi2GetVersion");
+    assert_eq!(platform, c"default", "fmi2GetTypesPlatform");
+    drop(instance::<M>(&lib, "guid-check"));
+
+    // SAFETY: loading an FMU binary runs no initializers beyond Rust's runtime.
+    let raw = unsafe { libloading::Library::new(library) }
+        .unwrap_or_else(|e| panic!("{}: {e}", library.display()));
+    for name in EXPORTED_FUNCTIONS {
+        let symbol = format!("{name}\0");
+        // SAFETY: only the address is looked up, never called.
+        let found = unsafe { raw.get::<*const ()>(symbol.as_bytes()) };
+        assert!(found.is_ok(), "{name} does not resolve");
+    }
+    for name in NOT_EXPORTED {
+        let symbol = format!("{name}\0");
+        // SAFETY: as above.
+        let found = unsafe { raw.get::<*const ()>(symbol.as_bytes()) };
+        assert!(
+            found.is_err(),
+            "{name} resolves: the binary exports more than FMI 2.0 co-simulation"
+        );
+    }
+
+    let expected: BTreeSet<String> = names.iter().map(|s| s.to_string()).collect();
+    if cfg!(windows) {
+        let bytes = std::fs::read(library).unwrap_or_else(|e| panic!("{}: {e}", library.display()));
+        let exported: BTreeSet<String> = pe_exported_names(&bytes)
+            .unwrap_or_else(|e| panic!("{}: {e}", library.display()))
+            .into_iter()
+            .collect();
+        assert_same_names(
+            &expected,
+            &exported,
+            &format!("export table of {}", library.display()),
+        );
+        return;
+    }
+
+    let output = match std::process::Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(library)
+        .output()
+    {
+        Ok(output) => output,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            eprintln!("nm is not installed: skipped the nm -D --defined-only check");
+            return;
+        }
+        Err(e) => panic!("running nm: {e}"),
+    };
+    assert!(
+        output.status.success(),
+        "nm -D --defined-only {} failed: {}",
+        library.display(),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let text = String::from_utf8_lossy(&output.stdout);
+    let mut text_symbols = BTreeSet::new();
+    let mut other_symbols = Vec::new();
+    for line in text.lines() {
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        let (kind, name) = match fields.as_slice() {
+            [_, kind, name] => (*kind, *name),
+            [kind, name] => (*kind, *name),
+            _ => continue,
+        };
+        let name = name.split('@').next().unwrap_or(name);
+        if matches!(kind, "T" | "t" | "i") {
+            text_symbols.insert(name.to_string());
+        } else {
+            other_symbols.push(format!("{kind} {name}"));
+        }
+    }
+    assert_same_names(
+        &expected,
+        &text_symbols,
+        &format!("nm -D --defined-only {}", library.display()),
+    );
+    assert!(
+        other_symbols.is_empty(),
+        "nm -D --defined-only {}: unexpected non-function dynamic symbols {other_symbols:?}",
+        library.display()
+    );
+}
+
+/// Panics, naming `source`, unless `found` holds exactly the `expected` names.
+fn assert_same_names(expected: &BTreeSet<String>, found: &BTreeSet<String>, source: &str) {
+    let missing: Vec<_> = expected.difference(found).collect();
+    let extra: Vec<_> = found.difference(expected).collect();
+    assert!(
+        missing.is_empty() && extra.is_empty(),
+        "{source}: missing {missing:?}, unexpected {extra:?}"
+    );
+}
+
+/// The names in a PE (Windows DLL) export table.
+pub fn pe_exported_names(dll: &[u8]) -> Result<Vec<String>, String> {
+    let u16_at = |at: usize| -> Result<usize, String> {
+        dll.get(at..at + 2)
+            .map(|b| u16::from_le_bytes([b[0], b[1]]) as usize)
+            .ok_or_else(|| format!("truncated at byte {at}"))
+    };
+    let u32_at = |at: usize| -> Result<usize, String> {
+        dll.get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            .ok_or_else(|| format!("truncated at byte {at}"))
+    };
+    let pe = u32_at(0x3c)?;
+    if dll.get(pe..pe + 4) != Some(b"PE\0\0") {
+        return Err("no PE signature".into());
+    }
+    let sections = u16_at(pe + 6)?;
+    let optional = pe + 24;
+    if u16_at(optional)? != 0x20b {
+        return Err("not a PE32+ (64-bit) image".into());
+    }
+    // Data directory 0 of a PE32+ optional header: the export table.
+    let export_rva = u32_at(optional + 112)?;
+    let section_table = optional + u16_at(pe + 20)?;
+    let to_offset = |rva: usize| -> Result<usize, String> {
+        for i in 0..sections {
+            let header = section_table + 40 * i;
+            let (size, address, raw) = (
+                u32_at(header + 8)?,
+                u32_at(header + 12)?,
+                u32_at(header + 20)?,
+            );
+            if (address..address + size).contains(&rva) {
+                return Ok(rva - address + raw);
+            }
+        }
+        Err(format!("RVA {rva:#x} is in no section"))
+    };
+    if export_rva == 0 {
+        return Ok(Vec::new());
+    }
+    let directory = to_offset(export_rva)?;
+    let count = u32_at(directory + 24)?;
+    let names = to_offset(u32_at(directory + 32)?)?;
+    (0..count)
+        .map(|i| {
+            let start = to_offset(u32_at(names + 4 * i)?)?;
+            let len = dll[start..]
+                .iter()
+                .position(|&b| b == 0)
+                .ok_or("unterminated export name")?;
+            Ok(String::from_utf8_lossy(&dll[start..start + len]).into_owned())
+        })
+        .collect()
+}

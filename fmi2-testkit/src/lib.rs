@@ -1,0 +1,23 @@
+//! Test kit for built FMI 2.0 FMU binaries, the importer's side of the C
+//! ABI that `fmi2` exports: [`loader`] `dlopen`s a binary and drives it
+//! through its C symbols; [`conformance`], [`fuzz`] and [`reliability`]
+//! check it against the FMI 2.0 standard and the README's boundary table;
+//! [`cross_check`] replays the committed cross-check references;
+//! [`counting_allocator`] proves that stepping does not allocate; `bench`
+//! (feature `bench`) is the step benchmarks' harness.
+//!
+//! The model type `M` of every check is used for metadata only (variable
+//! table, GUID, state version): the binary under test is the one loaded.
+
+pub mod binary;
+pub mod blob;
+pub mod conformance;
+pub mod counting_allocator;
+pub mod cross_check;
+pub mod fuzz;
+pub mod loader;
+pub mod reliability;
+pub mod rng;
+
+#[cfg(feature = "bench")]
+pub mod bench;
