@@ -2,5 +2,5 @@
 //! (`benches/plant_step.rs`, `benches/controller_step.rs`) and
 //! `fmi2Instantiate` + `fmi2FreeInstance` against a minimal C FMU
 //! (`benches/instantiate.rs`, `c/baseline_vanderpol.c`): `cargo bench -p
-//! fmu-benches`. `tests/dependency_tree.rs` checks that the FMU crates link
-//! no description, loader or bench crate.
+//! fmu-benches`. (`fmu-conformance`'s `tests/dependency_tree.rs` checks that
+//! the FMU crates link no description, loader or bench crate.)
