@@ -16,6 +16,7 @@ pub mod counting_allocator;
 pub mod cross_check;
 pub mod fuzz;
 pub mod loader;
+pub mod persist;
 pub mod reliability;
 pub mod rng;
 

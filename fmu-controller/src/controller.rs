@@ -481,7 +481,7 @@ impl Persist for Controller {
 mod tests {
     use super::*;
     use crate::fractional::FractionalMethod;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved};
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved};
 
     #[test]
     fn steps_must_be_whole_samples() {

@@ -135,8 +135,8 @@ impl Persist for CostWindow {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
     use crate::rng_for_tests::Lcg;
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved, with_nan_at};
 
     /// Eq. 26 term by term from the full error history.
     fn eq_26(errors: &[f64], w: &CostWeights, l: usize) -> f64 {

@@ -498,30 +498,8 @@ mod tests {
     /// refused with the frame's version message.
     #[test]
     fn a_previous_state_version_is_refused() {
-        let mut instance = fmi2::Instance::<Controller>::instantiate(
-            Some(Controller::GUID),
-            1,
-            None,
-            Logger::silent(),
-        )
-        .unwrap();
-        assert_eq!(instance.setup_experiment(None, 0.0, None), fmi2::Status::Ok);
-        assert_eq!(instance.enter_initialization_mode(), fmi2::Status::Ok);
-        assert_eq!(instance.exit_initialization_mode(), fmi2::Status::Ok);
-        assert_eq!(instance.do_step(0.0, 0.01), fmi2::Status::Ok);
-        let handle = instance.get_fmu_state(0).unwrap();
-        let size = instance.serialized_size(handle).unwrap();
-        let mut blob = vec![0; size];
-        assert_eq!(instance.serialize(handle, &mut blob), fmi2::Status::Ok);
-        assert!(instance.deserialize(&blob, 0).is_ok());
-        let version = Controller::STATE_VERSION;
-        let payload = fmi2::fmu_state::unframe(Controller::GUID, version, &blob).unwrap();
-        let old = fmi2::fmu_state::frame(Controller::GUID, version - 1, payload);
-        let error = fmi2::fmu_state::unframe(Controller::GUID, version, &old).unwrap_err();
-        assert_eq!(
-            error.0,
-            "model state version 4 does not match this FMU's version 5"
+        fmi2_testkit::persist::previous_state_version_is_refused::<Controller>(
+            "model state version 4 does not match this FMU's version 5",
         );
-        assert_eq!(instance.deserialize(&old, 0), Err(fmi2::Status::Error));
     }
 }

@@ -474,7 +474,7 @@ impl From<Oustaloup> for FractionalOperator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved, with_nan_at};
     use std::f64::consts::{FRAC_PI_2, PI};
 
     const H: f64 = 0.01;

@@ -18,8 +18,6 @@ pub mod fractional;
 pub mod manoeuvre;
 pub mod nlsef;
 pub mod params;
-#[cfg(test)]
-mod persist_tests;
 pub mod pid;
 pub mod rate_filter;
 #[cfg(test)]

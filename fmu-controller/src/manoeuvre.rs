@@ -102,7 +102,7 @@ impl Persist for ManoeuvreDetector {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::round_trips_and_refuses;
+    use fmi2_testkit::persist::round_trips_and_refuses;
 
     #[test]
     fn save_load_round_trip_and_refusals() {

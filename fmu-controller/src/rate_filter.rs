@@ -97,7 +97,7 @@ impl Persist for RateFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::round_trips_and_refuses;
+    use fmi2_testkit::persist::round_trips_and_refuses;
 
     #[test]
     fn save_load_round_trip_continues_and_refusals() {
@@ -108,7 +108,7 @@ mod tests {
         let fresh = RateFilter::new(15.0, 0.7, 0.01);
         round_trips_and_refuses(&a, &fresh, 2);
         let mut b = fresh;
-        crate::persist_tests::load(&mut b, &crate::persist_tests::saved(&a)).unwrap();
+        fmi2_testkit::persist::load(&mut b, &fmi2_testkit::persist::saved(&a)).unwrap();
         for k in 0..50 {
             assert_eq!(a.update(k as f64), b.update(k as f64));
         }

@@ -356,7 +356,7 @@ impl Persist for SeaStateEstimator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved, with_nan_at};
 
     #[test]
     fn representatives_map_to_their_codes() {

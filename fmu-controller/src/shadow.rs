@@ -301,12 +301,12 @@ impl Persist for ShadowLoop {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::round_trips_and_refuses;
     use crate::supervisor::{ADRC, FOADRC, PID};
+    use fmi2_testkit::persist::round_trips_and_refuses;
 
     #[test]
     fn save_load_round_trip_continues_bit_identically() {
-        use crate::persist_tests::{load, saved};
+        use fmi2_testkit::persist::{load, saved};
         let params = crate::params::ControllerParams::default();
         let laws = params.laws;
         for strategy in [PID, ADRC, FOADRC] {

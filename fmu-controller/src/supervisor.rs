@@ -232,11 +232,11 @@ impl Persist for Supervisor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::round_trips_and_refuses;
+    use fmi2_testkit::persist::round_trips_and_refuses;
 
     #[test]
     fn save_load_round_trip_and_refusals() {
-        use crate::persist_tests::{load, saved};
+        use fmi2_testkit::persist::{load, saved};
         let a = Supervisor {
             active: FOADRC,
             since_switch: 12.5,
@@ -252,7 +252,7 @@ mod tests {
             bad[at..at + 4].copy_from_slice(&i32::to_le_bytes(value));
             assert!(load(&mut fresh.clone(), &bad).is_err(), "{value} at {at}");
         }
-        let bad = crate::persist_tests::with_nan_at(&bytes, 4);
+        let bad = fmi2_testkit::persist::with_nan_at(&bytes, 4);
         assert!(load(&mut fresh.clone(), &bad).is_err());
     }
 

@@ -145,7 +145,7 @@ impl Persist for Current {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved, with_nan_at};
 
     #[test]
     fn save_load_round_trip_continues_bit_identically() {

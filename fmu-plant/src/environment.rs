@@ -218,8 +218,8 @@ impl Persist for Environment {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
     use crate::plant::Plant;
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved, with_nan_at};
 
     /// A plant `seconds` into a run with `wave_model`, and its environment.
     fn running(wave_model: i32, seconds: u64) -> Plant {

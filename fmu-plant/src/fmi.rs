@@ -491,25 +491,8 @@ mod tests {
     /// [`Persist`]) is refused with the frame's version message.
     #[test]
     fn a_previous_state_version_is_refused() {
-        let mut instance =
-            fmi2::Instance::<Plant>::instantiate(Some(Plant::GUID), 1, None, Logger::silent())
-                .unwrap();
-        assert_eq!(instance.setup_experiment(None, 0.0, None), fmi2::Status::Ok);
-        assert_eq!(instance.enter_initialization_mode(), fmi2::Status::Ok);
-        assert_eq!(instance.exit_initialization_mode(), fmi2::Status::Ok);
-        assert_eq!(instance.do_step(0.0, 0.01), fmi2::Status::Ok);
-        let handle = instance.get_fmu_state(0).unwrap();
-        let size = instance.serialized_size(handle).unwrap();
-        let mut blob = vec![0; size];
-        assert_eq!(instance.serialize(handle, &mut blob), fmi2::Status::Ok);
-        assert!(instance.deserialize(&blob, 0).is_ok());
-        let payload = fmi2::fmu_state::unframe(Plant::GUID, Plant::STATE_VERSION, &blob).unwrap();
-        let old = fmi2::fmu_state::frame(Plant::GUID, Plant::STATE_VERSION - 1, payload);
-        let error = fmi2::fmu_state::unframe(Plant::GUID, Plant::STATE_VERSION, &old).unwrap_err();
-        assert_eq!(
-            error.0,
-            "model state version 5 does not match this FMU's version 6"
+        fmi2_testkit::persist::previous_state_version_is_refused::<Plant>(
+            "model state version 5 does not match this FMU's version 6",
         );
-        assert_eq!(instance.deserialize(&old, 0), Err(fmi2::Status::Error));
     }
 }

@@ -11,8 +11,6 @@ pub mod environment;
 pub mod fmi;
 pub mod hull;
 pub mod nonlinear;
-#[cfg(test)]
-mod persist_tests;
 pub mod plant;
 pub mod rng;
 pub mod sea_state;

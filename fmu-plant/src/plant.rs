@@ -603,7 +603,7 @@ impl Persist for Plant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved};
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved};
 
     /// Advance `n` communication steps of `h` seconds from where `p` is.
     fn run(p: &mut Plant, n: usize, h: f64, clock_ns: &mut u64) {
@@ -868,7 +868,7 @@ mod tests {
         let bytes = saved(&a);
         every_truncation_is_refused(&with_parameters_of(&a), &bytes);
         for field in 0..8 {
-            let bad = crate::persist_tests::with_nan_at(&bytes, 8 * field);
+            let bad = fmi2_testkit::persist::with_nan_at(&bytes, 8 * field);
             assert!(
                 load(&mut with_parameters_of(&a), &bad).is_err(),
                 "field {field}"

@@ -108,7 +108,7 @@ impl RngCore for Pcg64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved};
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved};
 
     #[test]
     fn same_seed_same_sequence_different_seed_different() {

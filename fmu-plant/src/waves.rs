@@ -181,7 +181,7 @@ fn transition_matrix(w0: f64, damping: f64, h: f64) -> [[f64; 2]; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::persist_tests::{every_truncation_is_refused, load, saved, with_nan_at};
+    use fmi2_testkit::persist::{every_truncation_is_refused, load, saved, with_nan_at};
 
     fn rms_moment(dt: f64, seconds: f64, seed: i32) -> f64 {
         let mut rng = Pcg64::from_seed(seed);

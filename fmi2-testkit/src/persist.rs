@@ -1,6 +1,9 @@
-//! Helpers for the components' save/load round-trip tests.
+//! Round trips of a model's FMU state, in process: a component's
+//! [`Persist`] save and load (each component's unit tests), and a whole
+//! model's serialized frame (an old state version is refused).
 
 use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
+use fmi2::{Instance, Logger, Model, Status};
 
 /// What `component` saves.
 pub fn saved(component: &impl Persist) -> Vec<u8> {
@@ -53,4 +56,27 @@ where
             "NaN in field {field}"
         );
     }
+}
+
+/// A blob of `M` after one step, framed again with the previous model state
+/// version, is refused by the frame with `message` and by
+/// `fmi2DeSerializeFMUstate` with `fmi2Error`; the current blob is accepted.
+pub fn previous_state_version_is_refused<M: Model>(message: &str) {
+    let mut instance = Instance::<M>::instantiate(Some(M::GUID), 1, None, Logger::silent())
+        .expect("instantiate with the model's own GUID");
+    assert_eq!(instance.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(instance.enter_initialization_mode(), Status::Ok);
+    assert_eq!(instance.exit_initialization_mode(), Status::Ok);
+    assert_eq!(instance.do_step(0.0, 0.01), Status::Ok);
+    let handle = instance.get_fmu_state(0).unwrap();
+    let size = instance.serialized_size(handle).unwrap();
+    let mut blob = vec![0; size];
+    assert_eq!(instance.serialize(handle, &mut blob), Status::Ok);
+    assert!(instance.deserialize(&blob, 0).is_ok());
+    let version = M::STATE_VERSION;
+    let payload = fmi2::fmu_state::unframe(M::GUID, version, &blob).unwrap();
+    let old = fmi2::fmu_state::frame(M::GUID, version - 1, payload);
+    let error = fmi2::fmu_state::unframe(M::GUID, version, &old).unwrap_err();
+    assert_eq!(error.0, message);
+    assert_eq!(instance.deserialize(&old, 0), Err(Status::Error));
 }
