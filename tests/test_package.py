@@ -97,6 +97,8 @@ def test_lower_layers_do_not_import_higher_ones() -> None:
     edges = graph()
     for low in LOWER_LAYERS:
         for target in edges[f"auvsim.{low}"]:
+            if target == "auvsim":  # `from . import x`: the package itself, its modules are listed too
+                continue
             layer = target.split(".")[1]
             assert layer not in HIGHER_LAYERS, f"auvsim.{low} imports {target}"
 
