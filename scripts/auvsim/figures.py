@@ -113,6 +113,20 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
+def label_span(ax: Axes, start: float, end: float, text: str, color: str) -> None:
+    """`text` centred over the time span ``[start, end]``, at the top of `ax`."""
+    ax.text(
+        (start + end) / 2,
+        0.97,
+        text,
+        transform=ax.get_xaxis_transform(),
+        ha="center",
+        va="top",
+        fontsize=9,
+        color=color,
+    )
+
+
 def _shade_segments(ax: Axes, label: bool = False) -> None:
     """Sea-state segments of the fused run as light bands with SS labels."""
     for (start, end), (_, code) in zip(paper.FUSED_SEGMENTS, paper.FUSED_SCHEDULE):
@@ -120,16 +134,7 @@ def _shade_segments(ax: Axes, label: bool = False) -> None:
         if start > 0:
             ax.axvline(start, color="0.5", lw=0.8, ls=":")
         if label:
-            ax.text(
-                (start + end) / 2,
-                0.97,
-                f"SS{code}",
-                transform=ax.get_xaxis_transform(),
-                ha="center",
-                va="top",
-                fontsize=9,
-                color=SEA_STATE_COLORS[code],
-            )
+            label_span(ax, start, end, f"SS{code}", SEA_STATE_COLORS[code])
 
 
 # ------------------------------------------------------------------- Fig. 7

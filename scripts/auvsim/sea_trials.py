@@ -658,16 +658,7 @@ def _plot_windows(ax, scenario: Scenario, runs: Sequence[TrialRecord], example_s
         )
     for law, (start, end) in ((scenario.earlier, EARLIER_WINDOW), (scenario.later, LATER_WINDOW)):
         ax.axvspan(start, end, color="0.5", alpha=0.06, lw=0)
-        ax.text(
-            (start + end) / 2.0,
-            0.97,
-            f"{law} window",
-            transform=ax.get_xaxis_transform(),
-            ha="center",
-            va="top",
-            fontsize=9,
-            color=figures.COLORS[law],
-        )
+        figures.label_span(ax, start, end, f"{law} window", figures.COLORS[law])
     ax.axhline(REFERENCE_DEG, color="k", ls="--", lw=1.0, label=f"reference {REFERENCE_DEG:g} deg")
     ax.axvline(SWITCH_TIME, color="0.3", lw=1.0, ls="-.", label=f"switch ({scenario.earlier} → {scenario.later})")
 

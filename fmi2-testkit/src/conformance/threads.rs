@@ -2,6 +2,28 @@
 
 use super::*;
 
+/// The reference of the thread checks: `count` instances with different
+/// inputs (`variant` 0..count), `n` steps of `h` each, run one after the other.
+fn sequential_runs<M: Model>(
+    lib: &Library,
+    iface: &Interface<M>,
+    count: u32,
+    n: u64,
+    h: f64,
+) -> Vec<Vec<Row>> {
+    let sequential: Vec<Vec<Row>> = (0..count)
+        .map(|variant| {
+            let s = instance::<M>(lib, &format!("sequential-{variant}"));
+            initialize(&s);
+            run(&s, iface, variant, 0, n, h)
+        })
+        .collect();
+    for rows in &sequential {
+        assert_nontrivial(iface, rows);
+    }
+    sequential
+}
+
 /// Instances of one library stepped concurrently in threads (2000 steps each,
 /// different inputs) give bit-identical outputs to the same runs done one
 /// after the other: no shared mutable state between instances.
@@ -10,16 +32,7 @@ pub fn parallel_instances<M: Model>(library: &Path, threads: u32) {
     let iface = Interface::<M>::new();
     let h = nominal_step::<M>();
     let n = 2000;
-    let sequential: Vec<Vec<Row>> = (0..threads)
-        .map(|variant| {
-            let s = instance::<M>(&lib, &format!("sequential-{variant}"));
-            initialize(&s);
-            run(&s, &iface, variant, 0, n, h)
-        })
-        .collect();
-    for rows in &sequential {
-        assert_nontrivial(&iface, rows);
-    }
+    let sequential = sequential_runs(&lib, &iface, threads, n, h);
     assert_ne!(
         sequential[0], sequential[1],
         "different inputs must give different runs"
@@ -72,16 +85,7 @@ pub fn parallel_instances_migrating<M: Model>(library: &Path, instances: u32, th
     let iface = Interface::<M>::new();
     let h = nominal_step::<M>();
     let (n, chunk) = (2000u64, 100u64);
-    let sequential: Vec<Vec<Row>> = (0..instances)
-        .map(|variant| {
-            let s = instance::<M>(&lib, &format!("sequential-{variant}"));
-            initialize(&s);
-            run(&s, &iface, variant, 0, n, h)
-        })
-        .collect();
-    for rows in &sequential {
-        assert_nontrivial(&iface, rows);
-    }
+    let sequential = sequential_runs(&lib, &iface, instances, n, h);
     assert_ne!(
         sequential[0],
         sequential[instances as usize - 1],
