@@ -28,4 +28,4 @@ pub use instance::Instance;
 pub use logger::{Category, Logger};
 pub use model::{DefaultExperiment, Model, Step, StepError, StepOutcome};
 pub use types::Status;
-pub use variables::{si, Unit, Variable};
+pub use variables::{si, ArrayVariable, EnumerationItem, EnumerationType, Unit, Variable};

@@ -3,7 +3,7 @@
 
 use crate::fmu_state::{StateError, StateReader, StateWriter};
 use crate::logger::Logger;
-use crate::variables::{Unit, Variable};
+use crate::variables::{ArrayVariable, Unit, Variable};
 
 /// `DefaultExperiment` of the modelDescription.xml.
 #[derive(Clone, Copy, Debug)]
@@ -66,6 +66,11 @@ pub trait Model: Clone + Send + 'static {
     const VARIABLES: &'static [Variable<Self>];
     /// Units referenced by the table.
     const UNITS: &'static [Unit];
+    /// Runs of table rows that FMI 3.0 publishes as one array variable each.
+    const ARRAYS: &'static [ArrayVariable] = &[];
+    /// The `instantiationToken` of the checked-in FMI 3.0
+    /// `modelDescription/fmi3/<id>.xml`, embedded at build time like [`Model::GUID`].
+    const INSTANTIATION_TOKEN: &'static str;
     /// `DefaultExperiment`.
     const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
         start_time: 0.0,

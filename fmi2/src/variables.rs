@@ -132,6 +132,37 @@ pub struct Variable<M> {
     pub max: Option<f64>,
     pub out_of_range: OutOfRange,
     pub access: Access<M>,
+    /// Item names of an Integer variable's codes: an `Enumeration` variable
+    /// in the FMI 3.0 description (the FMI 2.0 one keeps the plain Integer).
+    pub enumeration: Option<&'static EnumerationType>,
+}
+
+/// A named set of codes (FMI 3.0 `EnumerationType`).
+#[derive(Debug)]
+pub struct EnumerationType {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub items: &'static [EnumerationItem],
+}
+
+/// One code of an [`EnumerationType`].
+#[derive(Debug)]
+pub struct EnumerationItem {
+    pub name: &'static str,
+    pub value: i32,
+    pub description: &'static str,
+}
+
+/// Consecutive rows of a table published as one array variable in FMI 3.0
+/// (a per-code table: FMI 2.0 has one scalar per element). The array takes
+/// the value reference of its first element; the elements' own references
+/// are FMI 2.0 only.
+#[derive(Debug)]
+pub struct ArrayVariable {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub first_value_reference: u32,
+    pub len: usize,
 }
 
 impl<M> Variable<M> {
@@ -148,6 +179,7 @@ impl<M> Variable<M> {
             max: None,
             out_of_range: OutOfRange::Reject,
             access,
+            enumeration: None,
         }
     }
 
@@ -288,6 +320,12 @@ impl<M> Variable<M> {
     /// Clamp out-of-range values with a warning instead of rejecting them.
     pub const fn clamp(mut self) -> Self {
         self.out_of_range = OutOfRange::Clamp;
+        self
+    }
+
+    /// Name the codes of an Integer variable (FMI 3.0 `Enumeration`).
+    pub const fn enumeration(mut self, enumeration: &'static EnumerationType) -> Self {
+        self.enumeration = Some(enumeration);
         self
     }
 

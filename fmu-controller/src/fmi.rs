@@ -4,7 +4,9 @@ use crate::controller::Controller;
 use crate::fractional::FractionalMethod;
 use crate::supervisor::strategy_name;
 use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
-use fmi2::variables::{si, DisplayUnit, Unit, Variable};
+use fmi2::variables::{
+    si, ArrayVariable, DisplayUnit, EnumerationItem, EnumerationType, Unit, Variable,
+};
 use fmi2::{Logger, Model, Step, StepError, StepOutcome};
 
 type V = Variable<Controller>;
@@ -14,6 +16,7 @@ macro_rules! schedule_row {
     ($vr:literal, $name:literal, $code:literal) => {
         V::integer($vr, $name, |c| c.params.switching.schedule[$code])
             .parameter_integer(|c, x| c.params.switching.schedule[$code] = x)
+            .enumeration(&STRATEGY)
             .range(1.0, 3.0)
             .describe(concat!(
                 "Strategy the fusion prefers at sea-state code ",
@@ -22,6 +25,50 @@ macro_rules! schedule_row {
             ))
     };
 }
+
+const fn item(name: &'static str, value: i32, description: &'static str) -> EnumerationItem {
+    EnumerationItem {
+        name,
+        value,
+        description,
+    }
+}
+
+static STRATEGY: EnumerationType = EnumerationType {
+    name: "Strategy",
+    description: "Heading-control strategy",
+    items: &[
+        item(
+            "fusion",
+            0,
+            "Automatic, hysteresis-switched fusion of the three laws",
+        ),
+        item("PID", 1, "PID (Eq. 16)"),
+        item(
+            "ADRC",
+            2,
+            "Active disturbance rejection control (Eq. 17-19)",
+        ),
+        item("FOADRC", 3, "Fractional-order ADRC (Eq. 20-23)"),
+    ],
+};
+
+static FRACTIONAL_METHOD: EnumerationType = EnumerationType {
+    name: "FractionalMethod",
+    description: "Discretisation of FOADRC's fractional operators",
+    items: &[
+        item("grunwald_letnikov", 0, "Grunwald-Letnikov sum (Eq. 21-23)"),
+        item("oustaloup", 1, "Oustaloup recursive approximation (N = 9)"),
+    ],
+};
+
+/// The strategy-per-code schedule, one array in FMI 3.0.
+static ARRAYS: &[ArrayVariable] = &[ArrayVariable {
+    name: "schedule_per_code",
+    description: "Strategy the fusion prefers at sea-state codes 0..9",
+    first_value_reference: 160,
+    len: 10,
+}];
 
 /// The interface of the controller FMU. Value references are stable: append
 /// new variables with new references, never renumber.
@@ -52,6 +99,7 @@ static VARIABLES: &[V] = &[
         .display_unit("deg")
         .describe("Commanded rudder angle, saturated to rudder_limit"),
     V::integer(4, "active_strategy", |c| c.outputs.active_strategy)
+        .enumeration(&STRATEGY)
         .describe("Strategy driving the rudder: 1 PID, 2 ADRC, 3 FOADRC"),
     V::real(5, "heading_error", |c| c.outputs.heading_error)
         .unit("rad")
@@ -80,6 +128,7 @@ static VARIABLES: &[V] = &[
     // Strategy and timing
     V::integer(100, "strategy", |c| c.params.strategy)
         .parameter_integer(|c, x| c.params.strategy = x)
+        .enumeration(&STRATEGY)
         .range(0.0, 3.0)
         .describe("0 fusion (automatic, hysteresis-switched), 1 PID, 2 ADRC, 3 FOADRC"),
     V::real(101, "sample_period", |c| c.params.laws.h)
@@ -246,6 +295,7 @@ static VARIABLES: &[V] = &[
         .parameter_integer(|c, x| {
             c.params.laws.foadrc.method = FractionalMethod::from_code(x).unwrap_or(FractionalMethod::GrunwaldLetnikov)
         })
+        .enumeration(&FRACTIONAL_METHOD)
         .range(0.0, 1.0)
         .describe("Fractional operators: 0 Grunwald-Letnikov (Eq. 21-23), 1 Oustaloup recursive approximation (N = 9)"),
     // Internal servo model (feeds the ESO with the rudder actually applied)
@@ -345,6 +395,7 @@ static VARIABLES: &[V] = &[
     schedule_row!(169, "schedule_code_9", 9),
     V::integer(170, "schedule_undecided", |c| c.params.switching.undecided)
         .parameter_integer(|c, x| c.params.switching.undecided = x)
+        .enumeration(&STRATEGY)
         .range(1.0, 3.0)
         .describe("Strategy the fusion runs while the sea state is unknown and its estimate cannot yet decide (1 PID, 2 ADRC, 3 FOADRC)"),
     // Sea-state estimation (sea_state = -1)
@@ -436,6 +487,9 @@ impl Model for Controller {
     const STATE_VERSION: u16 = 5;
     const VARIABLES: &'static [Variable<Self>] = VARIABLES;
     const UNITS: &'static [Unit] = UNITS;
+    const ARRAYS: &'static [ArrayVariable] = ARRAYS;
+    const INSTANTIATION_TOKEN: &'static str =
+        include!(concat!(env!("OUT_DIR"), "/instantiation_token.rs"));
     const DOCUMENTATION_HTML: &'static str = include_str!("documentation.html");
 
     fn new() -> Self {

@@ -4,7 +4,7 @@ use crate::nonlinear::SurgeMode;
 use crate::plant::Plant;
 use crate::spectral::SpectrumKind;
 use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
-use fmi2::variables::{si, Unit, Variable};
+use fmi2::variables::{si, ArrayVariable, EnumerationItem, EnumerationType, Unit, Variable};
 use fmi2::{Logger, Model, Step, StepError, StepOutcome};
 
 type V = Variable<Plant>;
@@ -34,6 +34,96 @@ macro_rules! current_row {
             .describe(concat!("Mean current speed for sea-state code ", $code))
     };
 }
+
+const fn item(name: &'static str, value: i32, description: &'static str) -> EnumerationItem {
+    EnumerationItem {
+        name,
+        value,
+        description,
+    }
+}
+
+static WAVE_MODEL: EnumerationType = EnumerationType {
+    name: "WaveModel",
+    description: "Wave disturbance model",
+    items: &[
+        item("none", 0, "No waves"),
+        item(
+            "paper",
+            1,
+            "Fossen response model, RMS yaw moment = wave_gain * Hs",
+        ),
+        item(
+            "spectral",
+            2,
+            "JONSWAP / modified Pierson-Moskowitz spectrum, strip theory",
+        ),
+    ],
+};
+
+static CURRENT_MODEL: EnumerationType = EnumerationType {
+    name: "CurrentModel",
+    description: "Ocean current model",
+    items: &[
+        item("none", 0, "No current"),
+        item(
+            "gauss_markov",
+            1,
+            "Gauss-Markov speed with random-walk direction",
+        ),
+    ],
+};
+
+static HULL_MODEL: EnumerationType = EnumerationType {
+    name: "HullModel",
+    description: "Hull dynamics",
+    items: &[
+        item("linear", 0, "Linear sway-yaw model (Eq. 12)"),
+        item(
+            "nonlinear",
+            1,
+            "Nonlinear horizontal plane: surge, cross-flow drag, Munk moment",
+        ),
+    ],
+};
+
+static SURGE_MODE: EnumerationType = EnumerationType {
+    name: "SurgeMode",
+    description: "What the nonlinear hull holds constant",
+    items: &[
+        item("constant_speed", 0, "Constant speed through the water"),
+        item("constant_thrust", 1, "Constant propeller thrust"),
+    ],
+};
+
+static WAVE_SPECTRUM: EnumerationType = EnumerationType {
+    name: "WaveSpectrum",
+    description: "Wave spectrum of the spectral wave model",
+    items: &[
+        item("jonswap", 0, "JONSWAP"),
+        item(
+            "modified_pierson_moskowitz",
+            1,
+            "Modified Pierson-Moskowitz (ITTC two-parameter)",
+        ),
+    ],
+};
+
+/// The per-code tables, one array each in FMI 3.0.
+static ARRAYS: &[ArrayVariable] = &[
+    ArrayVariable {
+        name: "significant_wave_height_per_code",
+        description: "Significant wave height Hs for sea-state codes 0..9 (paper Table 2)",
+        first_value_reference: 231,
+        len: 10,
+    },
+    ArrayVariable {
+        name: "current_speed_per_code",
+        description: "Mean current speed for sea-state codes 0..9",
+        first_value_reference: 251,
+        len: 10,
+    },
+];
 
 /// The interface of the plant FMU. Value references are stable: append new
 /// variables with new references, never renumber.
@@ -161,14 +251,17 @@ static VARIABLES: &[V] = &[
         .describe("Seed of the instance's random-number generator (waves, current, sensor noise)"),
     V::integer(201, "wave_model", |p| p.settings.wave_model)
         .parameter_integer(|p, x| p.settings.wave_model = x)
+        .enumeration(&WAVE_MODEL)
         .range(0.0, 2.0)
         .describe("Wave disturbance: 0 none, 1 paper (Fossen response model, RMS yaw moment = wave_gain * Hs), 2 spectral (JONSWAP / modified Pierson-Moskowitz, strip theory)"),
     V::integer(202, "current_model", |p| p.settings.current_model)
         .parameter_integer(|p, x| p.settings.current_model = x)
+        .enumeration(&CURRENT_MODEL)
         .range(0.0, 1.0)
         .describe("Ocean current: 0 none, 1 Gauss-Markov speed with random-walk direction"),
     V::integer(203, "hull_model", |p| p.settings.hull_model)
         .parameter_integer(|p, x| p.settings.hull_model = x)
+        .enumeration(&HULL_MODEL)
         .range(0.0, 1.0)
         .describe("Hull dynamics: 0 linear sway-yaw (Eq. 12), 1 nonlinear horizontal plane (surge, cross-flow drag, Munk moment, speed-scaled lift)"),
     // Nonlinear hull (hull_model = 1)
@@ -176,6 +269,7 @@ static VARIABLES: &[V] = &[
         .parameter_integer(|p, x| {
             p.nonlinear.surge_mode = SurgeMode::from_parameter(x).unwrap_or(SurgeMode::ConstantSpeed)
         })
+        .enumeration(&SURGE_MODE)
         .range(0.0, 1.0)
         .describe("Nonlinear hull: 0 constant speed through the water, 1 constant propeller thrust"),
     V::real(141, "propeller_thrust", |p| p.nonlinear.thrust.unwrap_or(-1.0))
@@ -255,7 +349,8 @@ static VARIABLES: &[V] = &[
             SpectrumKind::Jonswap { gamma: p.jonswap_gamma() }
         }
     })
-    .range(0.0, 1.0)
+    .enumeration(&WAVE_SPECTRUM)
+        .range(0.0, 1.0)
     .describe("Spectral mode: 0 JONSWAP, 1 modified Pierson-Moskowitz (ITTC two-parameter)"),
     V::real(271, "jonswap_gamma", |p| p.jonswap_gamma())
         .parameter_real(|p, x| {
@@ -446,6 +541,9 @@ impl Model for Plant {
     const STATE_VERSION: u16 = 6;
     const VARIABLES: &'static [Variable<Self>] = VARIABLES;
     const UNITS: &'static [Unit] = UNITS;
+    const ARRAYS: &'static [ArrayVariable] = ARRAYS;
+    const INSTANTIATION_TOKEN: &'static str =
+        include!(concat!(env!("OUT_DIR"), "/instantiation_token.rs"));
     const DOCUMENTATION_HTML: &'static str = include_str!("documentation.html");
 
     fn new() -> Self {
