@@ -15,6 +15,7 @@ macro_rules! export_fmi2 {
             use $crate::ffi;
             use $crate::types::*;
             type M = $model;
+            type H = $crate::Instance<$model>;
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -31,7 +32,7 @@ macro_rules! export_fmi2 {
                 n: usize,
                 categories: *const FmiString,
             ) -> Status {
-                unsafe { ffi::set_debug_logging::<M>(c, logging_on, n, categories) }
+                unsafe { ffi::set_debug_logging::<H>(c, logging_on != FALSE, n, categories) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Instantiate(
@@ -81,19 +82,19 @@ macro_rules! export_fmi2 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
-                unsafe { ffi::enter_initialization_mode::<M>(c) }
+                unsafe { ffi::enter_initialization_mode::<H>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
-                unsafe { ffi::exit_initialization_mode::<M>(c) }
+                unsafe { ffi::exit_initialization_mode::<H>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Terminate(c: Component) -> Status {
-                unsafe { ffi::terminate::<M>(c) }
+                unsafe { ffi::terminate::<H>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Reset(c: Component) -> Status {
-                unsafe { ffi::reset::<M>(c) }
+                unsafe { ffi::reset::<H>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -169,18 +170,18 @@ macro_rules! export_fmi2 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> Status {
-                unsafe { ffi::get_fmu_state::<M>(c, state) }
+                unsafe { ffi::get_fmu_state::<H>(c, state) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuState) -> Status {
-                unsafe { ffi::set_fmu_state::<M>(c, state) }
+                unsafe { ffi::set_fmu_state::<H>(c, state) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeFMUstate(
                 c: Component,
                 state: *mut FmuState,
             ) -> Status {
-                unsafe { ffi::free_fmu_state::<M>(c, state) }
+                unsafe { ffi::free_fmu_state::<H>(c, state) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
@@ -188,7 +189,7 @@ macro_rules! export_fmi2 {
                 state: FmuState,
                 size: *mut usize,
             ) -> Status {
-                unsafe { ffi::serialized_fmu_state_size::<M>(c, state, size) }
+                unsafe { ffi::serialized_fmu_state_size::<H>(c, state, size) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializeFMUstate(
@@ -197,7 +198,7 @@ macro_rules! export_fmi2 {
                 bytes: *mut Byte,
                 size: usize,
             ) -> Status {
-                unsafe { ffi::serialize_fmu_state::<M>(c, state, bytes, size) }
+                unsafe { ffi::serialize_fmu_state::<H>(c, state, bytes, size) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
@@ -206,7 +207,7 @@ macro_rules! export_fmi2 {
                 size: usize,
                 state: *mut FmuState,
             ) -> Status {
-                unsafe { ffi::deserialize_fmu_state::<M>(c, bytes, size, state) }
+                unsafe { ffi::deserialize_fmu_state::<H>(c, bytes, size, state) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
@@ -223,7 +224,7 @@ macro_rules! export_fmi2 {
                         c,
                         "fmi2GetDirectionalDerivative",
                         $crate::state_machine::allowed::DIRECTIONAL_DERIVATIVE,
-                        "providesDirectionalDerivative=\"false\"",
+                        "providesDirectionalDerivative=\"false\" in modelDescription.xml",
                     )
                 }
             }
@@ -240,7 +241,7 @@ macro_rules! export_fmi2 {
                         c,
                         "fmi2SetRealInputDerivatives",
                         $crate::state_machine::allowed::INPUT_DERIVATIVES,
-                        "canInterpolateInputs=\"false\"",
+                        "canInterpolateInputs=\"false\" in modelDescription.xml",
                     )
                 }
             }
@@ -257,7 +258,7 @@ macro_rules! export_fmi2 {
                         c,
                         "fmi2GetRealOutputDerivatives",
                         $crate::state_machine::allowed::OUTPUT_DERIVATIVES,
-                        "maxOutputDerivativeOrder=\"0\"",
+                        "maxOutputDerivativeOrder=\"0\" in modelDescription.xml",
                     )
                 }
             }

@@ -3,7 +3,7 @@
 //! This module and the [`export_fmi2!`](crate::export_fmi2) macro are the only
 //! `unsafe` code of an FMU.
 
-use crate::instance::Instance;
+use crate::instance::{Api, Instance};
 use crate::logger::Logger;
 use crate::model::Model;
 use crate::state_machine::allowed;
@@ -25,27 +25,48 @@ fn panic_text(payload: &(dyn Any + Send)) -> &str {
         .unwrap_or("unknown panic")
 }
 
-/// Run `body` on the instance behind `c`, catching panics. A NULL component
-/// cannot be logged (there is no logger) and returns `fmi2Error`.
-unsafe fn with_instance<M: Model, R>(
-    c: Component,
-    function: &str,
+/// What the C boundary holds behind an instance pointer: the FMI 2.0 layer
+/// hands out an [`Instance`] itself, the FMI 3.0 layer a wrapper around one.
+/// The calls that are the same in both versions are written once against this.
+pub trait Handle {
+    type Model: Model;
+    fn core(&mut self) -> &mut Instance<Self::Model>;
+}
+
+impl<M: Model> Handle for Instance<M> {
+    type Model = M;
+    fn core(&mut self) -> &mut Instance<M> {
+        self
+    }
+}
+
+/// Run `body` on the instance behind `c`, catching panics. A NULL instance
+/// cannot be logged (there is no logger) and returns `on_failure`. `function`
+/// picks the C name for the panic's log line from the instance's version.
+///
+/// # Safety
+/// `c` is NULL or a live instance of type `H` created by this library.
+pub unsafe fn with_instance<H: Handle, R>(
+    c: *mut std::ffi::c_void,
+    function: impl FnOnce(&Api) -> &'static str,
     on_failure: R,
-    body: impl FnOnce(&mut Instance<M>) -> R,
+    body: impl FnOnce(&mut H) -> R,
 ) -> R {
     if c.is_null() {
         return on_failure;
     }
-    // SAFETY: a non-NULL component is one that fmi2Instantiate returned.
-    let instance = unsafe { &mut *(c as *mut Instance<M>) };
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
+    // SAFETY: a non-NULL pointer is one that this layer's instantiate returned.
+    let handle = unsafe { &mut *(c as *mut H) };
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *handle))) {
         Ok(result) => result,
         Err(payload) => {
             let _ = catch_unwind(AssertUnwindSafe(|| {
+                let instance = handle.core();
                 instance.enter_error_state();
+                let (function, reset) = (function(instance.api()), instance.api().reset);
                 instance.logger.error(format_args!(
                     "{function}: internal error ({}); the instance is in the Error state \
-                     (fmi2Reset to recover)",
+                     ({reset} to recover)",
                     panic_text(&*payload)
                 ));
             }));
@@ -56,7 +77,10 @@ unsafe fn with_instance<M: Model, R>(
 
 /// A slice from a C array, or `None` if the pointer cannot be one (NULL with
 /// `n > 0`, misaligned, or a length no allocation can have).
-unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
+///
+/// # Safety
+/// A non-NULL `ptr` points to `n` elements owned by the importer.
+pub unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         return Some(&[]);
     }
@@ -67,7 +91,9 @@ unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
     Some(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
 
-unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
+/// # Safety
+/// As [`slice`], and the importer gave exclusive use of the array.
+pub unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         return Some(&mut []);
     }
@@ -78,12 +104,14 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
     Some(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
 
-unsafe fn c_str<'a>(ptr: *const c_char) -> Option<&'a CStr> {
+/// # Safety
+/// A non-NULL `ptr` is a NUL-terminated string.
+pub unsafe fn c_str<'a>(ptr: *const c_char) -> Option<&'a CStr> {
     // SAFETY: FMI strings are NUL-terminated.
     (!ptr.is_null()).then(|| unsafe { CStr::from_ptr(ptr) })
 }
 
-fn null_arrays<M: Model>(instance: &mut Instance<M>, function: &str, nvr: usize) -> Status {
+pub fn null_arrays<M: Model>(instance: &mut Instance<M>, function: &str, nvr: usize) -> Status {
     instance.logger.error(format_args!(
         "{function}: vr or value array is NULL or invalid (nvr = {nvr})"
     ));
@@ -137,36 +165,45 @@ pub unsafe fn free_instance<M: Model>(c: Component) {
     }));
 }
 
+/// `fmi2SetDebugLogging` / `fmi3SetDebugLogging`.
+///
 /// # Safety
-/// FMI 2.0 argument contract of `fmi2SetDebugLogging`.
-pub unsafe fn set_debug_logging<M: Model>(
-    c: Component,
-    logging_on: Boolean,
+/// `c` is NULL or a live `H`; `categories` is NULL or an array of `n`
+/// NUL-terminated strings.
+pub unsafe fn set_debug_logging<H: Handle>(
+    c: *mut std::ffi::c_void,
+    logging_on: bool,
     n: usize,
     categories: *const FmiString,
 ) -> Status {
-    const F: &str = "fmi2SetDebugLogging";
     unsafe {
-        with_instance::<M, _>(c, F, Status::Error, |inst| {
-            let Some(pointers) = slice(categories, n) else {
-                inst.logger.error(format_args!(
-                    "{F}: categories array is NULL or invalid (nCategories = {n})"
-                ));
-                return Status::Error;
-            };
-            let mut names: Vec<&str> = Vec::with_capacity(n);
-            for &p in pointers {
-                match c_str(p).map(|s| s.to_str()) {
-                    Some(Ok(s)) => names.push(s),
-                    _ => {
-                        inst.logger
-                            .error(format_args!("{F}: a category name is NULL or not UTF-8"));
-                        return Status::Error;
+        with_instance::<H, _>(
+            c,
+            |api| api.set_debug_logging,
+            Status::Error,
+            |handle| {
+                let inst = handle.core();
+                let f = inst.api().set_debug_logging;
+                let Some(pointers) = slice(categories, n) else {
+                    inst.logger.error(format_args!(
+                        "{f}: categories array is NULL or invalid (nCategories = {n})"
+                    ));
+                    return Status::Error;
+                };
+                let mut names: Vec<&str> = Vec::with_capacity(n);
+                for &p in pointers {
+                    match c_str(p).map(|s| s.to_str()) {
+                        Some(Ok(s)) => names.push(s),
+                        _ => {
+                            inst.logger
+                                .error(format_args!("{f}: a category name is NULL or not UTF-8"));
+                            return Status::Error;
+                        }
                     }
                 }
-            }
-            inst.set_debug_logging(logging_on != FALSE, &names)
-        })
+                inst.set_debug_logging(logging_on, &names)
+            },
+        )
     }
 }
 
@@ -181,40 +218,57 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time: f64,
 ) -> Status {
     unsafe {
-        with_instance::<M, _>(c, "fmi2SetupExperiment", Status::Error, |inst| {
-            inst.setup_experiment(
-                (tolerance_defined != FALSE).then_some(tolerance),
-                start_time,
-                (stop_time_defined != FALSE).then_some(stop_time),
-            )
-        })
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| "fmi2SetupExperiment",
+            Status::Error,
+            |inst| {
+                inst.setup_experiment(
+                    (tolerance_defined != FALSE).then_some(tolerance),
+                    start_time,
+                    (stop_time_defined != FALSE).then_some(stop_time),
+                )
+            },
+        )
     }
 }
 
-/// Entry points that take only the component.
+/// Entry points that take only the instance, the same in both versions.
 macro_rules! simple_call {
-    ($(#[$doc:meta])* $fn_name:ident, $c_name:literal, $method:ident) => {
+    ($(#[$doc:meta])* $fn_name:ident, $method:ident) => {
         $(#[$doc])*
         /// # Safety
-        /// `c` is NULL or a live instance.
-        pub unsafe fn $fn_name<M: Model>(c: Component) -> Status {
-            unsafe { with_instance::<M, _>(c, $c_name, Status::Error, |inst| inst.$method()) }
+        /// `c` is NULL or a live `H`.
+        pub unsafe fn $fn_name<H: Handle>(c: *mut std::ffi::c_void) -> Status {
+            unsafe {
+                with_instance::<H, _>(c, |api| api.$method, Status::Error, |h| {
+                    h.core().$method()
+                })
+            }
         }
     };
 }
 
 simple_call!(
+    /// `fmi2EnterInitializationMode` (FMI 3.0 passes the experiment along).
     enter_initialization_mode,
-    "fmi2EnterInitializationMode",
     enter_initialization_mode
 );
 simple_call!(
+    /// `fmi2ExitInitializationMode` / `fmi3ExitInitializationMode`.
     exit_initialization_mode,
-    "fmi2ExitInitializationMode",
     exit_initialization_mode
 );
-simple_call!(terminate, "fmi2Terminate", terminate);
-simple_call!(reset, "fmi2Reset", reset);
+simple_call!(
+    /// `fmi2Terminate` / `fmi3Terminate`.
+    terminate,
+    terminate
+);
+simple_call!(
+    /// `fmi2Reset` / `fmi3Reset`.
+    reset,
+    reset
+);
 
 /// Getter entry points: (vr[], nvr, value[]).
 macro_rules! get_call {
@@ -228,12 +282,15 @@ macro_rules! get_call {
             value: *mut $t,
         ) -> Status {
             unsafe {
-                with_instance::<M, _>(c, $c_name, Status::Error, |inst| {
-                    match (slice(vr, nvr), slice_mut(value, nvr)) {
+                with_instance::<Instance<M>, _>(
+                    c,
+                    move |_| $c_name,
+                    Status::Error,
+                    |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
                         (Some(vrs), Some(out)) => inst.$method(vrs, out),
                         _ => null_arrays(inst, $c_name, nvr),
-                    }
-                })
+                    },
+                )
             }
         }
     };
@@ -251,12 +308,15 @@ macro_rules! set_call {
             value: *const $t,
         ) -> Status {
             unsafe {
-                with_instance::<M, _>(c, $c_name, Status::Error, |inst| {
-                    match (slice(vr, nvr), slice(value, nvr)) {
+                with_instance::<Instance<M>, _>(
+                    c,
+                    move |_| $c_name,
+                    Status::Error,
+                    |inst| match (slice(vr, nvr), slice(value, nvr)) {
                         (Some(vrs), Some(values)) => inst.$method(vrs, values),
                         _ => null_arrays(inst, $c_name, nvr),
-                    }
-                })
+                    },
+                )
             }
         }
     };
@@ -279,12 +339,15 @@ pub unsafe fn get_string<M: Model>(
 ) -> Status {
     const F: &str = "fmi2GetString";
     unsafe {
-        with_instance::<M, _>(c, F, Status::Error, |inst| {
-            match (slice(vr, nvr), slice_mut(value, nvr)) {
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| F,
+            Status::Error,
+            |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
                 (Some(vrs), Some(_)) => inst.get_or_set_string(F, vrs, allowed::GET),
                 _ => null_arrays(inst, F, nvr),
-            }
-        })
+            },
+        )
     }
 }
 
@@ -298,142 +361,177 @@ pub unsafe fn set_string<M: Model>(
 ) -> Status {
     const F: &str = "fmi2SetString";
     unsafe {
-        with_instance::<M, _>(c, F, Status::Error, |inst| {
-            match (slice(vr, nvr), slice(value, nvr)) {
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| F,
+            Status::Error,
+            |inst| match (slice(vr, nvr), slice(value, nvr)) {
                 (Some(vrs), Some(_)) => inst.get_or_set_string(F, vrs, allowed::SET),
                 _ => null_arrays(inst, F, nvr),
-            }
-        })
+            },
+        )
     }
 }
 
 /// # Safety
 /// `state` is NULL or points to a writable `fmi2FMUstate`.
-pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
-    const F: &str = "fmi2GetFMUstate";
+pub unsafe fn get_fmu_state<H: Handle>(c: *mut std::ffi::c_void, state: *mut FmuState) -> Status {
     unsafe {
-        with_instance::<M, _>(c, F, Status::Error, |inst| {
-            if state.is_null() || !state.is_aligned() {
-                inst.logger
-                    .error(format_args!("{F}: FMUstate pointer is NULL"));
-                return Status::Error;
-            }
-            match inst.get_fmu_state(*state as usize) {
-                Ok(handle) => {
-                    *state = handle as FmuState;
-                    Status::Ok
+        with_instance::<H, _>(
+            c,
+            |api| api.get_fmu_state,
+            Status::Error,
+            |handle| {
+                let inst = handle.core();
+                let f = inst.api().get_fmu_state;
+                if state.is_null() || !state.is_aligned() {
+                    inst.logger
+                        .error(format_args!("{f}: FMUstate pointer is NULL"));
+                    return Status::Error;
                 }
-                Err(status) => status,
-            }
-        })
+                match inst.get_fmu_state(*state as usize) {
+                    Ok(handle) => {
+                        *state = handle as FmuState;
+                        Status::Ok
+                    }
+                    Err(status) => status,
+                }
+            },
+        )
     }
 }
 
 /// # Safety
 /// `c` is NULL or a live instance; `state` is only compared, never dereferenced.
-pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> Status {
+pub unsafe fn set_fmu_state<H: Handle>(c: *mut std::ffi::c_void, state: FmuState) -> Status {
     unsafe {
-        with_instance::<M, _>(c, "fmi2SetFMUstate", Status::Error, |inst| {
-            inst.set_fmu_state(state as usize)
-        })
+        with_instance::<H, _>(
+            c,
+            |api| api.set_fmu_state,
+            Status::Error,
+            |handle| handle.core().set_fmu_state(state as usize),
+        )
     }
 }
 
 /// # Safety
 /// `state` is NULL or points to a writable `fmi2FMUstate`.
-pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> Status {
-    const F: &str = "fmi2FreeFMUstate";
+pub unsafe fn free_fmu_state<H: Handle>(c: *mut std::ffi::c_void, state: *mut FmuState) -> Status {
     unsafe {
-        with_instance::<M, _>(c, F, Status::Error, |inst| {
-            if state.is_null() || !state.is_aligned() {
-                return Status::Ok; // nothing to free
-            }
-            let status = inst.free_fmu_state(*state as usize);
-            if status == Status::Ok {
-                *state = std::ptr::null_mut();
-            }
-            status
-        })
+        with_instance::<H, _>(
+            c,
+            |api| api.free_fmu_state,
+            Status::Error,
+            |handle| {
+                let inst = handle.core();
+                if state.is_null() || !state.is_aligned() {
+                    return Status::Ok; // nothing to free
+                }
+                let status = inst.free_fmu_state(*state as usize);
+                if status == Status::Ok {
+                    *state = std::ptr::null_mut();
+                }
+                status
+            },
+        )
     }
 }
 
 /// # Safety
 /// `size` is NULL or points to a writable `size_t`.
-pub unsafe fn serialized_fmu_state_size<M: Model>(
-    c: Component,
+pub unsafe fn serialized_fmu_state_size<H: Handle>(
+    c: *mut std::ffi::c_void,
     state: FmuState,
     size: *mut usize,
 ) -> Status {
-    const F: &str = "fmi2SerializedFMUstateSize";
     unsafe {
-        with_instance::<M, _>(c, F, Status::Error, |inst| {
-            if size.is_null() || !size.is_aligned() {
-                inst.logger.error(format_args!("{F}: size pointer is NULL"));
-                return Status::Error;
-            }
-            match inst.serialized_size(state as usize) {
-                Ok(n) => {
-                    *size = n;
-                    Status::Ok
+        with_instance::<H, _>(
+            c,
+            |api| api.serialized_size,
+            Status::Error,
+            |handle| {
+                let inst = handle.core();
+                let f = inst.api().serialized_size;
+                if size.is_null() || !size.is_aligned() {
+                    inst.logger.error(format_args!("{f}: size pointer is NULL"));
+                    return Status::Error;
                 }
-                Err(status) => status,
-            }
-        })
+                match inst.serialized_size(state as usize) {
+                    Ok(n) => {
+                        *size = n;
+                        Status::Ok
+                    }
+                    Err(status) => status,
+                }
+            },
+        )
     }
 }
 
 /// # Safety
 /// `bytes` is NULL or an array of `size` bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(
-    c: Component,
+pub unsafe fn serialize_fmu_state<H: Handle>(
+    c: *mut std::ffi::c_void,
     state: FmuState,
     bytes: *mut Byte,
     size: usize,
 ) -> Status {
-    const F: &str = "fmi2SerializeFMUstate";
     unsafe {
-        with_instance::<M, _>(c, F, Status::Error, |inst| {
-            match slice_mut(bytes as *mut u8, size) {
-                Some(out) if !bytes.is_null() => inst.serialize(state as usize, out),
-                _ => {
-                    inst.logger
-                        .error(format_args!("{F}: serializedState is NULL (size = {size})"));
-                    Status::Error
+        with_instance::<H, _>(
+            c,
+            |api| api.serialize,
+            Status::Error,
+            |handle| {
+                let inst = handle.core();
+                let f = inst.api().serialize;
+                match slice_mut(bytes as *mut u8, size) {
+                    Some(out) if !bytes.is_null() => inst.serialize(state as usize, out),
+                    _ => {
+                        inst.logger
+                            .error(format_args!("{f}: serializedState is NULL (size = {size})"));
+                        Status::Error
+                    }
                 }
-            }
-        })
+            },
+        )
     }
 }
 
 /// # Safety
 /// `bytes` is NULL or an array of `size` bytes; `state` is NULL or writable.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    c: Component,
+pub unsafe fn deserialize_fmu_state<H: Handle>(
+    c: *mut std::ffi::c_void,
     bytes: *const Byte,
     size: usize,
     state: *mut FmuState,
 ) -> Status {
-    const F: &str = "fmi2DeSerializeFMUstate";
     unsafe {
-        with_instance::<M, _>(c, F, Status::Error, |inst| {
-            if state.is_null() || !state.is_aligned() {
-                inst.logger
-                    .error(format_args!("{F}: FMUstate pointer is NULL"));
-                return Status::Error;
-            }
-            let Some(blob) = slice(bytes as *const u8, size) else {
-                inst.logger
-                    .error(format_args!("{F}: serializedState is NULL (size = {size})"));
-                return Status::Error;
-            };
-            match inst.deserialize(blob, *state as usize) {
-                Ok(handle) => {
-                    *state = handle as FmuState;
-                    Status::Ok
+        with_instance::<H, _>(
+            c,
+            |api| api.deserialize,
+            Status::Error,
+            |handle| {
+                let inst = handle.core();
+                let f = inst.api().deserialize;
+                if state.is_null() || !state.is_aligned() {
+                    inst.logger
+                        .error(format_args!("{f}: FMUstate pointer is NULL"));
+                    return Status::Error;
                 }
-                Err(status) => status,
-            }
-        })
+                let Some(blob) = slice(bytes as *const u8, size) else {
+                    inst.logger
+                        .error(format_args!("{f}: serializedState is NULL (size = {size})"));
+                    return Status::Error;
+                };
+                match inst.deserialize(blob, *state as usize) {
+                    Ok(handle) => {
+                        *state = handle as FmuState;
+                        Status::Ok
+                    }
+                    Err(status) => status,
+                }
+            },
+        )
     }
 }
 
@@ -446,9 +544,12 @@ pub unsafe fn unsupported<M: Model>(
     capability: &'static str,
 ) -> Status {
     unsafe {
-        with_instance::<M, _>(c, function, Status::Error, |inst| {
-            inst.unsupported(function, mask, capability)
-        })
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| function,
+            Status::Error,
+            |inst| inst.unsupported(function, mask, capability),
+        )
     }
 }
 
@@ -461,9 +562,12 @@ pub unsafe fn do_step<M: Model>(
     _no_set_fmu_state_prior: Boolean,
 ) -> Status {
     unsafe {
-        with_instance::<M, _>(c, "fmi2DoStep", Status::Error, |inst| {
-            inst.do_step(current_communication_point, communication_step_size)
-        })
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| "fmi2DoStep",
+            Status::Error,
+            |inst| inst.do_step(current_communication_point, communication_step_size),
+        )
     }
 }
 
@@ -471,13 +575,18 @@ pub unsafe fn do_step<M: Model>(
 /// `c` is NULL or a live instance.
 pub unsafe fn cancel_step<M: Model>(c: Component) -> Status {
     unsafe {
-        with_instance::<M, _>(c, "fmi2CancelStep", Status::Error, |inst| {
-            inst.unsupported(
-                "fmi2CancelStep",
-                allowed::CANCEL_STEP,
-                "no step runs asynchronously",
-            )
-        })
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| "fmi2CancelStep",
+            Status::Error,
+            |inst| {
+                inst.unsupported(
+                    "fmi2CancelStep",
+                    allowed::CANCEL_STEP,
+                    "no step runs asynchronously",
+                )
+            },
+        )
     }
 }
 
@@ -485,10 +594,15 @@ pub unsafe fn cancel_step<M: Model>(c: Component) -> Status {
 /// `value` is NULL or writable.
 pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> Status {
     unsafe {
-        with_instance::<M, _>(c, "fmi2GetStatus", Status::Error, |inst| {
-            let _ = value;
-            inst.get_status(kind)
-        })
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| "fmi2GetStatus",
+            Status::Error,
+            |inst| {
+                let _ = value;
+                inst.get_status(kind)
+            },
+        )
     }
 }
 
@@ -500,20 +614,25 @@ unsafe fn write_status<M: Model, T>(
     query: impl FnOnce(&mut Instance<M>) -> Result<T, Status>,
 ) -> Status {
     unsafe {
-        with_instance::<M, _>(c, function, Status::Error, |inst| {
-            if value.is_null() || !value.is_aligned() {
-                inst.logger
-                    .error(format_args!("{function}: value pointer is NULL"));
-                return Status::Error;
-            }
-            match query(inst) {
-                Ok(v) => {
-                    *value = v;
-                    Status::Ok
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| function,
+            Status::Error,
+            |inst| {
+                if value.is_null() || !value.is_aligned() {
+                    inst.logger
+                        .error(format_args!("{function}: value pointer is NULL"));
+                    return Status::Error;
                 }
-                Err(status) => status,
-            }
-        })
+                match query(inst) {
+                    Ok(v) => {
+                        *value = v;
+                        Status::Ok
+                    }
+                    Err(status) => status,
+                }
+            },
+        )
     }
 }
 
@@ -545,8 +664,11 @@ pub unsafe fn get_unavailable_status<M: Model>(
     kind: c_int,
 ) -> Status {
     unsafe {
-        with_instance::<M, _>(c, function, Status::Error, |inst| {
-            inst.get_unavailable_status(function, kind)
-        })
+        with_instance::<Instance<M>, _>(
+            c,
+            move |_| function,
+            Status::Error,
+            |inst| inst.get_unavailable_status(function, kind),
+        )
     }
 }

@@ -7,7 +7,7 @@ use crate::logger::Logger;
 use crate::model::{Model, Step, StepError, StepOutcome};
 use crate::state_machine::{allowed, MachineState};
 use crate::types::Status;
-use crate::variables::{Access, OutOfRange, VarType, Variable};
+use crate::variables::{Access, ArrayVariable, OutOfRange, VarType, Variable};
 
 /// Tolerance between the importer's `currentCommunicationPoint` and the FMU's
 /// own time: masters accumulate `t += h` in floating point (Reference FMUs
@@ -20,6 +20,104 @@ const NS_PER_S: f64 = 1e9;
 /// (about 146 years): `fmi2DoStep` refuses to go further, and
 /// `fmi2DeSerializeFMUstate` refuses states beyond it.
 const MAX_ELAPSED_NS: u64 = 1 << 62;
+
+/// The C names an [`Instance`] uses in its log lines: each FMI version's
+/// layer hands its own table to the instance it creates.
+#[derive(Debug)]
+pub struct Api {
+    pub set_debug_logging: &'static str,
+    /// FMI 2.0 `fmi2SetupExperiment`; FMI 3.0 passes the experiment to
+    /// `fmi3EnterInitializationMode`.
+    pub setup_experiment: &'static str,
+    pub enter_initialization_mode: &'static str,
+    pub exit_initialization_mode: &'static str,
+    pub terminate: &'static str,
+    pub reset: &'static str,
+    pub get_fmu_state: &'static str,
+    pub set_fmu_state: &'static str,
+    pub free_fmu_state: &'static str,
+    pub serialized_size: &'static str,
+    pub serialize: &'static str,
+    pub deserialize: &'static str,
+    pub do_step: &'static str,
+    /// The standard's name of [`MachineState::StepComplete`].
+    pub step_mode: &'static str,
+    /// ... and of [`MachineState::StepFailed`] (after the model asked to stop).
+    pub step_terminating: &'static str,
+}
+
+impl Api {
+    /// The standard's name of a state, for "illegal call sequence" lines.
+    pub fn state_name(&self, state: MachineState) -> &'static str {
+        match state {
+            MachineState::StepComplete => self.step_mode,
+            MachineState::StepFailed => self.step_terminating,
+            other => other.name(),
+        }
+    }
+}
+
+/// The FMI 2.0 names.
+pub static FMI2: Api = Api {
+    set_debug_logging: "fmi2SetDebugLogging",
+    setup_experiment: "fmi2SetupExperiment",
+    enter_initialization_mode: "fmi2EnterInitializationMode",
+    exit_initialization_mode: "fmi2ExitInitializationMode",
+    terminate: "fmi2Terminate",
+    reset: "fmi2Reset",
+    get_fmu_state: "fmi2GetFMUstate",
+    set_fmu_state: "fmi2SetFMUstate",
+    free_fmu_state: "fmi2FreeFMUstate",
+    serialized_size: "fmi2SerializedFMUstateSize",
+    serialize: "fmi2SerializeFMUstate",
+    deserialize: "fmi2DeSerializeFMUstate",
+    do_step: "fmi2DoStep",
+    step_mode: "StepComplete",
+    step_terminating: "StepFailed",
+};
+
+/// Table rows that one value reference addresses: a scalar, or the
+/// consecutive element rows of an FMI 3.0 array.
+#[derive(Clone, Copy, Debug)]
+pub struct Span {
+    pub first_row: usize,
+    pub len: usize,
+    pub array: Option<&'static ArrayVariable>,
+}
+
+impl Span {
+    pub fn scalar(row: usize) -> Span {
+        Span {
+            first_row: row,
+            len: 1,
+            array: None,
+        }
+    }
+}
+
+/// "name (vr N)" or "array[k] (vr N)" in a log line, formatted only when logged.
+struct Label<'a, M> {
+    variable: &'a Variable<M>,
+    span: Span,
+    element: usize,
+}
+
+impl<M> std::fmt::Display for Label<'_, M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.span.array {
+            Some(a) => write!(
+                f,
+                "{}[{}] (vr {})",
+                a.name, self.element, a.first_value_reference
+            ),
+            None => write!(
+                f,
+                "{} (vr {})",
+                self.variable.name, self.variable.value_reference
+            ),
+        }
+    }
+}
 
 /// Everything that a snapshot restores: the model and the core's bookkeeping.
 #[derive(Clone)]
@@ -90,6 +188,7 @@ pub struct Instance<M: Model> {
     model: M,
     machine: MachineState,
     pub(crate) logger: Logger,
+    api: &'static Api,
     resource_location: Option<String>,
     start_time: f64,
     stop_time: Option<f64>,
@@ -106,9 +205,11 @@ pub struct Instance<M: Model> {
 
 /// A value that passed validation and waits to be applied.
 #[derive(Clone, Copy)]
-enum Pending {
+pub enum Pending {
     Real(f64),
     Integer(i32),
+    /// An FMI 3.0 Int64 for an Integer row: stored as `Integer` if it fits.
+    Integer64(i64),
     Boolean(bool),
 }
 
@@ -141,10 +242,21 @@ impl<M: Model> Instance<M> {
                 return None;
             }
         }
-        Some(Instance {
+        Some(Instance::new(&FMI2, resource_location, logger))
+    }
+
+    /// An instance in the Instantiated state that logs with `api`'s names;
+    /// the caller has checked the instantiation arguments.
+    pub fn new(
+        api: &'static Api,
+        resource_location: Option<String>,
+        logger: Logger,
+    ) -> Instance<M> {
+        Instance {
             model: M::new(),
             machine: MachineState::Instantiated,
             logger,
+            api,
             resource_location,
             start_time: 0.0,
             stop_time: None,
@@ -154,7 +266,11 @@ impl<M: Model> Instance<M> {
             index: VariableIndex::new(M::VARIABLES),
             snapshots: Vec::new(),
             initial_outputs_stale: true,
-        })
+        }
+    }
+
+    pub fn api(&self) -> &'static Api {
+        self.api
     }
 
     pub fn model(&self) -> &M {
@@ -184,29 +300,30 @@ impl<M: Model> Instance<M> {
     }
 
     /// Log "illegal call sequence" unless the current state is in `mask`.
-    fn allowed(&mut self, function: &str, mask: u8) -> bool {
+    pub(crate) fn allowed(&mut self, function: &str, mask: u8) -> bool {
         if self.machine.is_in(mask) {
             return true;
         }
         self.logger.error(format_args!(
             "{function}: illegal call sequence (state {})",
-            self.machine.name()
+            self.api.state_name(self.machine)
         ));
         false
     }
 
-    fn fail(&mut self, args: std::fmt::Arguments<'_>) -> Status {
+    pub(crate) fn fail(&mut self, args: std::fmt::Arguments<'_>) -> Status {
         self.logger.error(args);
         Status::Error
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        if !self.allowed("fmi2SetDebugLogging", allowed::SET_DEBUG_LOGGING) {
+        let f = self.api.set_debug_logging;
+        if !self.allowed(f, allowed::SET_DEBUG_LOGGING) {
             return Status::Error;
         }
         match self.logger.set_debug_logging(on, categories) {
             Ok(()) => Status::Ok,
-            Err(e) => self.fail(format_args!("fmi2SetDebugLogging: {e}")),
+            Err(e) => self.fail(format_args!("{f}: {e}")),
         }
     }
 
@@ -216,17 +333,17 @@ impl<M: Model> Instance<M> {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Status {
-        const F: &str = "fmi2SetupExperiment";
-        if !self.allowed(F, allowed::SETUP_EXPERIMENT) {
+        let f = self.api.setup_experiment;
+        if !self.allowed(f, allowed::SETUP_EXPERIMENT) {
             return Status::Error;
         }
         if !start_time.is_finite() {
-            return self.fail(format_args!("{F}: startTime = {start_time} is not finite"));
+            return self.fail(format_args!("{f}: startTime = {start_time} is not finite"));
         }
         if let Some(stop) = stop_time {
             if !stop.is_finite() || stop < start_time {
                 return self.fail(format_args!(
-                    "{F}: stopTime = {stop} must be finite and >= startTime = {start_time}"
+                    "{f}: stopTime = {stop} must be finite and >= startTime = {start_time}"
                 ));
             }
         }
@@ -239,7 +356,7 @@ impl<M: Model> Instance<M> {
 
     pub fn enter_initialization_mode(&mut self) -> Status {
         if !self.allowed(
-            "fmi2EnterInitializationMode",
+            self.api.enter_initialization_mode,
             allowed::ENTER_INITIALIZATION_MODE,
         ) {
             return Status::Error;
@@ -249,8 +366,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if !self.allowed(F, allowed::EXIT_INITIALIZATION_MODE) {
+        let f = self.api.exit_initialization_mode;
+        if !self.allowed(f, allowed::EXIT_INITIALIZATION_MODE) {
             return Status::Error;
         }
         match self.model.initialize(self.start_time, &mut self.logger) {
@@ -260,12 +377,12 @@ impl<M: Model> Instance<M> {
                 Status::Ok
             }
             // Stay in initialization mode: the importer may fix the parameter and retry.
-            Err(e) => self.fail(format_args!("{F}: {e}")),
+            Err(e) => self.fail(format_args!("{f}: {e}")),
         }
     }
 
     pub fn terminate(&mut self) -> Status {
-        if !self.allowed("fmi2Terminate", allowed::TERMINATE) {
+        if !self.allowed(self.api.terminate, allowed::TERMINATE) {
             return Status::Error;
         }
         self.machine = MachineState::Terminated;
@@ -275,7 +392,7 @@ impl<M: Model> Instance<M> {
     /// `fmi2Reset`: rebuild the model from its defaults (RNG included) and
     /// return to Instantiated. Snapshots held by the importer stay valid.
     pub fn reset(&mut self) -> Status {
-        if !self.allowed("fmi2Reset", allowed::RESET) {
+        if !self.allowed(self.api.reset, allowed::RESET) {
             return Status::Error;
         }
         self.model = M::new();
@@ -305,77 +422,187 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn lookup(&mut self, function: &str, ty: VarType, vr: u32) -> Option<&'static Variable<M>> {
-        match self.index.row(ty, vr) {
-            Some(row) => Some(&M::VARIABLES[row]),
-            None => {
-                self.logger.error(format_args!(
-                    "{function}: unknown value reference {vr} (no {} variable has it)",
-                    ty.name()
-                ));
-                None
+    /// The rows behind each reference, or the first unknown reference.
+    /// Also returns the number of values the references hold.
+    fn resolve_all(
+        &self,
+        vrs: &[u32],
+        resolve: &impl Fn(&Self, u32) -> Option<Span>,
+    ) -> Result<usize, u32> {
+        let mut total = 0;
+        for &vr in vrs {
+            total += resolve(self, vr).ok_or(vr)?.len;
+        }
+        Ok(total)
+    }
+
+    fn unknown_reference(&mut self, function: &str, type_name: &str, vr: u32) -> Status {
+        self.fail(format_args!(
+            "{function}: unknown value reference {vr} (no {type_name} variable has it)"
+        ))
+    }
+
+    /// Check the call's state, its references and that `n_values` is what
+    /// they hold; logs and returns `false` otherwise.
+    fn check_references(
+        &mut self,
+        function: &str,
+        type_name: &str,
+        mask: u8,
+        vrs: &[u32],
+        n_values: usize,
+        resolve: &impl Fn(&Self, u32) -> Option<Span>,
+    ) -> bool {
+        if !self.allowed(function, mask) {
+            return false;
+        }
+        match self.resolve_all(vrs, resolve) {
+            Err(vr) => {
+                self.unknown_reference(function, type_name, vr);
+                false
             }
+            Ok(total) if total != n_values => {
+                self.logger.error(format_args!(
+                    "{function}: nValues = {n_values} but the {} value references hold \
+                     {total} values",
+                    vrs.len()
+                ));
+                false
+            }
+            Ok(_) => true,
         }
     }
 
-    /// Read values; on an unknown reference nothing is written and `fmi2Error` returned.
-    fn get<T: Copy>(
+    /// Read the values behind `vrs` (each reference resolved to its rows by
+    /// `resolve`) into `out`; on a refused call nothing is written.
+    pub fn get_elements<T>(
         &mut self,
         function: &str,
-        ty: VarType,
+        type_name: &str,
         vrs: &[u32],
+        resolve: impl Fn(&Self, u32) -> Option<Span>,
         out: &mut [T],
-        read: fn(&Variable<M>, &M) -> T,
+        read: impl Fn(&Variable<M>, &M) -> T,
     ) -> Status {
-        if !self.allowed(function, allowed::GET) {
+        if !self.check_references(function, type_name, allowed::GET, vrs, out.len(), &resolve) {
             return Status::Error;
         }
-        for &vr in vrs {
-            if self.lookup(function, ty, vr).is_none() {
-                return Status::Error;
-            }
-        }
         self.refresh_initial_outputs();
-        for (slot, &vr) in out.iter_mut().zip(vrs) {
-            let row = self.index.row(ty, vr).expect("checked above");
-            *slot = read(&M::VARIABLES[row], &self.model);
+        let mut slots = out.iter_mut();
+        for &vr in vrs {
+            let span = resolve(self, vr).expect("checked above");
+            for v in &M::VARIABLES[span.first_row..span.first_row + span.len] {
+                if let Some(slot) = slots.next() {
+                    *slot = read(v, &self.model);
+                }
+            }
         }
         Status::Ok
     }
 
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get("fmi2GetReal", VarType::Real, vrs, out, |v, m| {
-            match v.access {
-                Access::Real { get, .. } => get(m),
-                _ => unreachable!("index maps Real references to Real rows"),
+    /// Validate every value first, then apply them all: a refused call changes
+    /// nothing. Clamped values (variables declared with `clamp`) give a warning.
+    /// References and values are checked in call order, so the first problem
+    /// in the list is the one reported.
+    pub fn set_elements(
+        &mut self,
+        function: &str,
+        type_name: &str,
+        vrs: &[u32],
+        resolve: impl Fn(&Self, u32) -> Option<Span>,
+        n_values: usize,
+        value_at: impl Fn(usize) -> Pending,
+    ) -> Status {
+        if !self.allowed(function, allowed::SET) {
+            return Status::Error;
+        }
+        let count_mismatch = |instance: &mut Self, total: usize| {
+            instance.fail(format_args!(
+                "{function}: nValues = {n_values} but the {} value references hold {total} \
+                 values",
+                vrs.len()
+            ))
+        };
+        let mut status = Status::Ok;
+        let mut i = 0;
+        for &vr in vrs {
+            let Some(span) = resolve(self, vr) else {
+                return self.unknown_reference(function, type_name, vr);
+            };
+            if i + span.len > n_values {
+                return match self.resolve_all(vrs, &resolve) {
+                    Ok(total) => count_mismatch(self, total),
+                    Err(unknown) => self.unknown_reference(function, type_name, unknown),
+                };
             }
-        })
+            for element in 0..span.len {
+                let variable = &M::VARIABLES[span.first_row + element];
+                let label = Label {
+                    variable,
+                    span,
+                    element,
+                };
+                match check_value(variable, self.machine, value_at(i), self.api.reset) {
+                    Ok((_, None)) => {}
+                    Ok((_, Some((value, lo, hi, clamped)))) => {
+                        self.logger.warning(format_args!(
+                            "{function}: variable {label} = {value} is outside [{lo}, {hi}]; \
+                             clamped to {clamped}"
+                        ));
+                        status = Status::Warning;
+                    }
+                    Err(refusal) => {
+                        return self.fail(format_args!("{function}: variable {label} {refusal}"))
+                    }
+                }
+                i += 1;
+            }
+        }
+        if i != n_values {
+            return count_mismatch(self, i);
+        }
+        let mut i = 0;
+        for &vr in vrs {
+            let span = resolve(self, vr).expect("checked above");
+            for v in &M::VARIABLES[span.first_row..span.first_row + span.len] {
+                let Ok((value, _)) = check_value(v, self.machine, value_at(i), self.api.reset)
+                else {
+                    unreachable!("checked above")
+                };
+                apply(v, &mut self.model, value);
+                i += 1;
+            }
+        }
+        self.initial_outputs_stale |= !vrs.is_empty();
+        status
+    }
+
+    /// FMI 2.0: one table row per value reference of base type `ty`.
+    fn scalar(ty: VarType) -> impl Fn(&Self, u32) -> Option<Span> {
+        move |instance, vr| instance.index.row(ty, vr).map(Span::scalar)
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
+        self.get_elements(
+            "fmi2GetReal",
+            "Real",
+            vrs,
+            Self::scalar(VarType::Real),
+            out,
+            read_real,
+        )
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get(
-            "fmi2GetInteger",
-            VarType::Integer,
-            vrs,
-            out,
-            |v, m| match v.access {
-                Access::Integer { get, .. } => get(m),
-                _ => unreachable!("index maps Integer references to Integer rows"),
-            },
-        )
+        let resolve = Self::scalar(VarType::Integer);
+        self.get_elements("fmi2GetInteger", "Integer", vrs, resolve, out, read_integer)
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        self.get(
-            "fmi2GetBoolean",
-            VarType::Boolean,
-            vrs,
-            out,
-            |v, m| match v.access {
-                Access::Boolean { get, .. } => get(m) as i32,
-                _ => unreachable!("index maps Boolean references to Boolean rows"),
-            },
-        )
+        let resolve = Self::scalar(VarType::Boolean);
+        self.get_elements("fmi2GetBoolean", "Boolean", vrs, resolve, out, |v, m| {
+            read_boolean(v, m) as i32
+        })
     }
 
     /// There are no String variables: any reference is unknown.
@@ -391,100 +618,79 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Validate every value first, then apply them all: a refused call changes
-    /// nothing. Clamped values (variables declared with `clamp`) give `fmi2Warning`.
-    fn set(
-        &mut self,
-        function: &str,
-        ty: VarType,
-        vrs: &[u32],
-        value_at: &dyn Fn(usize) -> Pending,
-    ) -> Status {
-        if !self.allowed(function, allowed::SET) {
-            return Status::Error;
-        }
-        let mut status = Status::Ok;
-        for (i, &vr) in vrs.iter().enumerate() {
-            let Some(v) = self.lookup(function, ty, vr) else {
-                return Status::Error;
-            };
-            let (name, vr) = (v.name, v.value_reference);
-            match check_value(v, self.machine, value_at(i)) {
-                Ok((_, None)) => {}
-                Ok((_, Some((value, lo, hi, clamped)))) => {
-                    self.logger.warning(format_args!(
-                        "{function}: variable {name} (vr {vr}) = {value} is outside [{lo}, {hi}]; \
-                         clamped to {clamped}"
-                    ));
-                    status = Status::Warning;
-                }
-                Err(refusal) => {
-                    return self.fail(format_args!(
-                        "{function}: variable {name} (vr {vr}) {refusal}"
-                    ))
-                }
-            }
-        }
-        for (i, &vr) in vrs.iter().enumerate() {
-            let row = self.index.row(ty, vr).expect("checked above");
-            let v = &M::VARIABLES[row];
-            let Ok((value, _)) = check_value(v, self.machine, value_at(i)) else {
-                unreachable!("checked above")
-            };
-            apply(v, &mut self.model, value);
-        }
-        self.initial_outputs_stale |= !vrs.is_empty();
-        status
-    }
-
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        self.set("fmi2SetReal", VarType::Real, vrs, &|i| {
+        let resolve = Self::scalar(VarType::Real);
+        self.set_elements("fmi2SetReal", "Real", vrs, resolve, values.len(), |i| {
             Pending::Real(values[i])
         })
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        self.set("fmi2SetInteger", VarType::Integer, vrs, &|i| {
-            Pending::Integer(values[i])
-        })
+        let resolve = Self::scalar(VarType::Integer);
+        self.set_elements(
+            "fmi2SetInteger",
+            "Integer",
+            vrs,
+            resolve,
+            values.len(),
+            |i| Pending::Integer(values[i]),
+        )
     }
 
     /// Any non-zero `fmi2Boolean` counts as true, as in C.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        self.set("fmi2SetBoolean", VarType::Boolean, vrs, &|i| {
-            Pending::Boolean(values[i] != 0)
-        })
+        let resolve = Self::scalar(VarType::Boolean);
+        self.set_elements(
+            "fmi2SetBoolean",
+            "Boolean",
+            vrs,
+            resolve,
+            values.len(),
+            |i| Pending::Boolean(values[i] != 0),
+        )
     }
 
-    /// `fmi2DoStep`: check the arguments against the FMU's own clock, then let
-    /// the model advance. A refused step changes nothing.
+    /// `fmi2DoStep`: a step that the model ends by asking to stop returns
+    /// `fmi2Discard` (with `fmi2Terminated` from `fmi2GetBooleanStatus`).
     pub fn do_step(&mut self, current: f64, size: f64) -> Status {
-        const F: &str = "fmi2DoStep";
-        if !self.allowed(F, allowed::DO_STEP) {
-            return Status::Error;
+        match self.step(current, size) {
+            Ok(StepOutcome::Continue) => Status::Ok,
+            Ok(StepOutcome::Terminate) => Status::Discard,
+            Err(status) => status,
+        }
+    }
+
+    /// Check the arguments against the FMU's own clock, then let the model
+    /// advance. A refused step changes nothing; after
+    /// [`StepOutcome::Terminate`] only termination, reset, getters and FMU
+    /// state calls remain legal.
+    pub fn step(&mut self, current: f64, size: f64) -> Result<StepOutcome, Status> {
+        let f = self.api.do_step;
+        if !self.allowed(f, allowed::DO_STEP) {
+            return Err(Status::Error);
         }
         if !current.is_finite() || !size.is_finite() {
-            return self.fail(format_args!(
-                "{F}: non-finite argument (currentCommunicationPoint = {current}, \
+            return Err(self.fail(format_args!(
+                "{f}: non-finite argument (currentCommunicationPoint = {current}, \
                  communicationStepSize = {size})"
-            ));
+            )));
         }
         if size <= 0.0 {
-            return self.fail(format_args!(
-                "{F}: communicationStepSize = {size} must be positive"
-            ));
+            return Err(self.fail(format_args!(
+                "{f}: communicationStepSize = {size} must be positive"
+            )));
         }
         let time = self.time();
         if (current - time).abs() > TIME_TOLERANCE * time.abs().max(1.0) {
-            return self.fail(format_args!(
-                "{F}: currentCommunicationPoint = {current} does not match the FMU time {time}"
-            ));
+            return Err(self.fail(format_args!(
+                "{f}: currentCommunicationPoint = {current} does not match the FMU time {time}"
+            )));
         }
         let size_ns = (size * NS_PER_S).round();
         if !(1.0..=1e18).contains(&size_ns) {
-            return self.fail(format_args!(
-                "{F}: communicationStepSize = {size} is outside [1e-9, 1e9] s"
-            ));
+            return Err(self.fail(format_args!(
+                "{f}: communicationStepSize = {size} is outside [1e-9, 1e9] s"
+            )));
         }
         let size_ns = size_ns as u64;
         let Some(end_ns) = self
@@ -492,14 +698,14 @@ impl<M: Model> Instance<M> {
             .checked_add(size_ns)
             .filter(|&e| e <= MAX_ELAPSED_NS)
         else {
-            return self.fail(format_args!("{F}: the FMU time would overflow"));
+            return Err(self.fail(format_args!("{f}: the FMU time would overflow")));
         };
         if let Some(stop) = self.stop_time {
             let end = self.start_time + end_ns as f64 / NS_PER_S;
             if end > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
-                return self.fail(format_args!(
-                    "{F}: a step of {size} s from {time} would pass stopTime = {stop}"
-                ));
+                return Err(self.fail(format_args!(
+                    "{f}: a step of {size} s from {time} would pass stopTime = {stop}"
+                )));
             }
         }
         let step = Step {
@@ -511,24 +717,25 @@ impl<M: Model> Instance<M> {
         match self.model.do_step(&step, &mut self.logger) {
             Ok(StepOutcome::Continue) => {
                 self.elapsed_ns = end_ns;
-                Status::Ok
+                Ok(StepOutcome::Continue)
             }
             Ok(StepOutcome::Terminate) => {
                 self.elapsed_ns = end_ns;
                 self.terminated = true;
                 self.machine = MachineState::StepFailed;
                 self.logger.event(format_args!(
-                    "{F}: the model requested termination at t = {}",
+                    "{f}: the model requested termination at t = {}",
                     self.time()
                 ));
-                Status::Discard
+                Ok(StepOutcome::Terminate)
             }
-            Err(StepError::Rejected(reason)) => self.fail(format_args!("{F}: {reason}")),
+            Err(StepError::Rejected(reason)) => Err(self.fail(format_args!("{f}: {reason}"))),
             Err(StepError::Failed(reason)) => {
                 self.machine = MachineState::Error;
-                self.fail(format_args!(
-                    "{F}: {reason}; the instance is in the Error state (fmi2Reset to recover)"
-                ))
+                Err(self.fail(format_args!(
+                    "{f}: {reason}; the instance is in the Error state ({} to recover)",
+                    self.api.reset
+                )))
             }
         }
     }
@@ -592,14 +799,13 @@ impl<M: Model> Instance<M> {
         Status::Discard
     }
 
-    /// Log and refuse an optional capability that the XML declares absent.
+    /// Log and refuse an optional capability that the XML declares absent;
+    /// `capability` says why (e.g. the attribute and where it is).
     pub fn unsupported(&mut self, function: &str, mask: u8, capability: &str) -> Status {
         if !self.allowed(function, mask) {
             return Status::Error;
         }
-        self.fail(format_args!(
-            "{function}: not supported ({capability} in modelDescription.xml)"
-        ))
+        self.fail(format_args!("{function}: not supported ({capability})"))
     }
 
     // ---- FMU state ------------------------------------------------------
@@ -652,7 +858,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2GetFMUstate`: returns the handle; reuses `existing` if it is ours.
     pub fn get_fmu_state(&mut self, existing: usize) -> Result<usize, Status> {
-        if !self.allowed("fmi2GetFMUstate", allowed::FMU_STATE) {
+        if !self.allowed(self.api.get_fmu_state, allowed::FMU_STATE) {
             return Err(Status::Error);
         }
         let snapshot = self.snapshot();
@@ -660,11 +866,11 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_fmu_state(&mut self, handle: usize) -> Status {
-        const F: &str = "fmi2SetFMUstate";
-        if !self.allowed(F, allowed::FMU_STATE) {
+        let f = self.api.set_fmu_state;
+        if !self.allowed(f, allowed::FMU_STATE) {
             return Status::Error;
         }
-        let Some(i) = self.known_snapshot(F, handle) else {
+        let Some(i) = self.known_snapshot(f, handle) else {
             return Status::Error;
         };
         let s = (*self.snapshots[i]).clone();
@@ -681,11 +887,11 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2FreeFMUstate`; a NULL handle is a no-op.
     pub fn free_fmu_state(&mut self, handle: usize) -> Status {
-        const F: &str = "fmi2FreeFMUstate";
+        let f = self.api.free_fmu_state;
         if handle == 0 {
             return Status::Ok;
         }
-        let Some(i) = self.known_snapshot(F, handle) else {
+        let Some(i) = self.known_snapshot(f, handle) else {
             return Status::Error;
         };
         self.snapshots.swap_remove(i);
@@ -772,7 +978,7 @@ impl<M: Model> Instance<M> {
                 Access::Boolean { .. } => Pending::Boolean(r.bool(v.name)?),
             };
             // The same checks as the fmi2Set* functions before initialization, without clamping.
-            match check_value(v, MachineState::Instantiated, value) {
+            match check_value(v, MachineState::Instantiated, value, self.api.reset) {
                 Ok((value, None)) => apply(v, &mut model, value),
                 Ok((_, Some(_))) | Err(_) => {
                     return Err(StateError(format!(
@@ -813,29 +1019,30 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SerializedFMUstateSize`.
     pub fn serialized_size(&mut self, handle: usize) -> Result<usize, Status> {
-        const F: &str = "fmi2SerializedFMUstateSize";
-        if !self.allowed(F, allowed::FMU_STATE) {
+        let f = self.api.serialized_size;
+        if !self.allowed(f, allowed::FMU_STATE) {
             return Err(Status::Error);
         }
-        let i = self.known_snapshot(F, handle).ok_or(Status::Error)?;
+        let i = self.known_snapshot(f, handle).ok_or(Status::Error)?;
         Ok(self.serialize_snapshot(&self.snapshots[i]).len())
     }
 
     /// `fmi2SerializeFMUstate` into `out`, which must hold the whole blob.
     pub fn serialize(&mut self, handle: usize, out: &mut [u8]) -> Status {
-        const F: &str = "fmi2SerializeFMUstate";
-        if !self.allowed(F, allowed::FMU_STATE) {
+        let f = self.api.serialize;
+        if !self.allowed(f, allowed::FMU_STATE) {
             return Status::Error;
         }
-        let Some(i) = self.known_snapshot(F, handle) else {
+        let Some(i) = self.known_snapshot(f, handle) else {
             return Status::Error;
         };
         let blob = self.serialize_snapshot(&self.snapshots[i]);
         if out.len() < blob.len() {
             return self.fail(format_args!(
-                "{F}: size = {} is smaller than the {} bytes of fmi2SerializedFMUstateSize",
+                "{f}: size = {} is smaller than the {} bytes of {}",
                 out.len(),
-                blob.len()
+                blob.len(),
+                self.api.serialized_size
             ));
         }
         out[..blob.len()].copy_from_slice(&blob);
@@ -845,20 +1052,44 @@ impl<M: Model> Instance<M> {
     /// `fmi2DeSerializeFMUstate`: validate the whole blob, then store it as a
     /// snapshot (reusing `existing` if it is ours). A bad blob changes nothing.
     pub fn deserialize(&mut self, blob: &[u8], existing: usize) -> Result<usize, Status> {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        if !self.allowed(F, allowed::FMU_STATE) {
+        let f = self.api.deserialize;
+        if !self.allowed(f, allowed::FMU_STATE) {
             return Err(Status::Error);
         }
         match self.deserialize_snapshot(blob) {
             Ok(snapshot) => Ok(self.store_snapshot(existing, snapshot)),
             Err(e) => {
                 self.logger.error(format_args!(
-                    "{F}: rejected a {}-byte blob: {e}",
+                    "{f}: rejected a {}-byte blob: {e}",
                     blob.len()
                 ));
                 Err(Status::Error)
             }
         }
+    }
+}
+
+/// The Real value of a Real row (the index maps Real references to Real rows only).
+pub fn read_real<M>(v: &Variable<M>, m: &M) -> f64 {
+    match v.access {
+        Access::Real { get, .. } => get(m),
+        _ => unreachable!("a Real row"),
+    }
+}
+
+/// The value of an Integer row.
+pub fn read_integer<M>(v: &Variable<M>, m: &M) -> i32 {
+    match v.access {
+        Access::Integer { get, .. } => get(m),
+        _ => unreachable!("an Integer row"),
+    }
+}
+
+/// The value of a Boolean row.
+pub fn read_boolean<M>(v: &Variable<M>, m: &M) -> bool {
+    match v.access {
+        Access::Boolean { get, .. } => get(m),
+        _ => unreachable!("a Boolean row"),
     }
 }
 
@@ -875,7 +1106,8 @@ fn apply<M>(v: &Variable<M>, model: &mut M, value: Pending) {
 /// Why a value cannot be stored; the text follows "variable NAME (vr N)".
 enum Refusal {
     NotSettable(&'static str),
-    FixedAfterInit(&'static str, &'static str),
+    /// (variability, causality, the reset function's name)
+    FixedAfterInit(&'static str, &'static str, &'static str),
     NotFinite(f64),
     OutOfRange(f64, f64, f64),
 }
@@ -886,10 +1118,10 @@ impl std::fmt::Display for Refusal {
             Refusal::NotSettable(causality) => {
                 write!(f, "has causality {causality} and cannot be set")
             }
-            Refusal::FixedAfterInit(variability, causality) => write!(
+            Refusal::FixedAfterInit(variability, causality, reset) => write!(
                 f,
                 "is a {variability} {causality} and cannot be changed after initialization \
-                 (fmi2Reset first)"
+                 ({reset} first)"
             ),
             Refusal::NotFinite(x) => write!(f, "= {x} is not finite; value refused"),
             Refusal::OutOfRange(x, lo, hi) => {
@@ -908,6 +1140,7 @@ fn check_value<M>(
     v: &Variable<M>,
     machine: MachineState,
     value: Pending,
+    reset: &'static str,
 ) -> Result<(Pending, Clamped), Refusal> {
     if !v.is_settable() {
         return Err(Refusal::NotSettable(v.causality.name()));
@@ -916,26 +1149,38 @@ fn check_value<M>(
         return Err(Refusal::FixedAfterInit(
             v.variability.name(),
             v.causality.name(),
+            reset,
         ));
     }
-    let numeric = match value {
+    let (numeric, integer) = match value {
         Pending::Real(x) if !x.is_finite() => return Err(Refusal::NotFinite(x)),
-        Pending::Real(x) => x,
-        Pending::Integer(i) => i as f64,
+        Pending::Real(x) => (x, false),
+        Pending::Integer(i) => (i as f64, true),
+        Pending::Integer64(i) => (i as f64, true),
         Pending::Boolean(_) => return Ok((value, None)),
     };
-    let lo = v.min.unwrap_or(f64::NEG_INFINITY);
-    let hi = v.max.unwrap_or(f64::INFINITY);
+    let mut lo = v.min.unwrap_or(f64::NEG_INFINITY);
+    let mut hi = v.max.unwrap_or(f64::INFINITY);
+    if integer {
+        // The model holds 32 bits, whatever the FMI type carried.
+        lo = lo.max(i32::MIN as f64);
+        hi = hi.min(i32::MAX as f64);
+    }
     if (lo..=hi).contains(&numeric) {
-        return Ok((value, None));
+        let stored = match value {
+            Pending::Integer64(i) => Pending::Integer(i as i32),
+            other => other,
+        };
+        return Ok((stored, None));
     }
     match v.out_of_range {
         OutOfRange::Reject => Err(Refusal::OutOfRange(numeric, lo, hi)),
         OutOfRange::Clamp => {
             let clamped = numeric.clamp(lo, hi);
-            let stored = match value {
-                Pending::Integer(_) => Pending::Integer(clamped as i32),
-                _ => Pending::Real(clamped),
+            let stored = if integer {
+                Pending::Integer(clamped as i32)
+            } else {
+                Pending::Real(clamped)
             };
             Ok((stored, Some((numeric, lo, hi, clamped))))
         }

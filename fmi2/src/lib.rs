@@ -14,6 +14,7 @@
 pub mod build_support;
 mod export;
 pub mod ffi;
+pub mod fmi3;
 pub mod fmu_state;
 pub mod instance;
 pub mod logger;

@@ -1,11 +1,14 @@
 //! The instance logger: categories, pre-formatting, `%` escaping.
 //!
-//! Messages are formatted in Rust into a reusable buffer, every `%` is doubled
-//! (importers treat the message as a printf format), and the instance name and
-//! `componentEnvironment` are passed through unchanged.
+//! Messages are formatted in Rust into a reusable buffer. For FMI 2.0 every
+//! `%` is doubled (importers treat the message as a printf format) and the
+//! instance name and `componentEnvironment` are passed through unchanged; the
+//! FMI 3.0 callback takes the message as plain text and no instance name.
 
+use crate::fmi3::types::LogMessageCallback;
+use crate::types::FmiString;
 use crate::types::{CallbackLogger, ComponentEnvironment, Status};
-use std::ffi::{c_char, CStr, CString};
+use std::ffi::{c_char, c_int, CStr, CString};
 use std::fmt::{self, Write};
 
 /// The log categories declared in every modelDescription.xml.
@@ -54,9 +57,16 @@ impl Category {
     }
 }
 
+/// The importer's callback, in the form of its FMI version.
+#[derive(Clone, Copy)]
+enum Sink {
+    Fmi2(unsafe extern "C" fn(ComponentEnvironment, FmiString, c_int, FmiString, FmiString, ...)),
+    Fmi3(unsafe extern "C" fn(ComponentEnvironment, c_int, FmiString, FmiString)),
+}
+
 /// Where log lines go: the importer's callback, filtered by category.
 pub struct Logger {
-    callback: CallbackLogger,
+    sink: Option<Sink>,
     environment: ComponentEnvironment,
     instance_name: CString,
     enabled: [bool; 4],
@@ -79,13 +89,25 @@ impl Logger {
         logging_on: bool,
     ) -> Logger {
         Logger {
-            callback,
+            sink: callback.map(Sink::Fmi2),
             environment,
             instance_name,
             enabled: [logging_on, true, true, logging_on],
             line: String::with_capacity(256),
             escaped: Vec::with_capacity(256),
         }
+    }
+
+    /// A logger for an FMI 3.0 instance (`fmi3LogMessageCallback`).
+    pub fn new_fmi3(
+        callback: LogMessageCallback,
+        environment: ComponentEnvironment,
+        instance_name: CString,
+        logging_on: bool,
+    ) -> Logger {
+        let mut logger = Logger::new(None, environment, instance_name, logging_on);
+        logger.sink = callback.map(Sink::Fmi3);
+        logger
     }
 
     /// A logger that drops everything (tests, tools).
@@ -124,7 +146,7 @@ impl Logger {
     /// Whether a message of this category and status would reach the importer.
     /// Errors are always delivered: a host must learn why a call failed.
     pub fn is_enabled(&self, category: Category, status: Status) -> bool {
-        self.callback.is_some()
+        self.sink.is_some()
             && (status >= Status::Error
                 || self.enabled[category as usize]
                 || self.enabled[Category::All as usize])
@@ -135,15 +157,16 @@ impl Logger {
         if !self.is_enabled(category, status) {
             return;
         }
-        let Some(callback) = self.callback else {
+        let Some(sink) = self.sink else {
             return;
         };
         self.line.clear();
         let _ = self.line.write_fmt(args);
         self.escaped.clear();
+        let printf_format = matches!(sink, Sink::Fmi2(_));
         for &b in self.line.as_bytes() {
             match b {
-                b'%' => self.escaped.extend_from_slice(b"%%"),
+                b'%' if printf_format => self.escaped.extend_from_slice(b"%%"),
                 0 => self.escaped.push(b'?'),
                 _ => self.escaped.push(b),
             }
@@ -157,14 +180,23 @@ impl Logger {
         };
         // SAFETY: every pointer is a NUL-terminated string that outlives the
         // call; the importer promised a logger with this signature.
+        let message = self.escaped.as_ptr() as *const c_char;
         unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status as i32,
-                category_name.as_ptr(),
-                self.escaped.as_ptr() as *const c_char,
-            );
+            match sink {
+                Sink::Fmi2(callback) => callback(
+                    self.environment,
+                    self.instance_name.as_ptr(),
+                    status as c_int,
+                    category_name.as_ptr(),
+                    message,
+                ),
+                Sink::Fmi3(callback) => callback(
+                    self.environment,
+                    status as c_int,
+                    category_name.as_ptr(),
+                    message,
+                ),
+            }
         }
     }
 

@@ -30,3 +30,4 @@ pub mod td;
 pub use controller::Controller;
 
 fmi2::export_fmi2!(Controller);
+fmi2::export_fmi3!(Controller);

@@ -22,3 +22,4 @@ pub mod waves;
 pub use plant::Plant;
 
 fmi2::export_fmi2!(Plant);
+fmi2::export_fmi3!(Plant);

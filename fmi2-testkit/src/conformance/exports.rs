@@ -1,4 +1,4 @@
-//! The exported symbols: exactly the FMI 2.0 functions, in the ELF or PE export table and through `dlsym`.
+//! The exported symbols: exactly the FMI 2.0 and FMI 3.0 functions, in the ELF or PE export table and through `dlsym`.
 
 use super::*;
 
@@ -14,16 +14,14 @@ const NOT_EXPORTED: &[&str] = &[
     "fmi2NewDiscreteStates",
     "fmi2EnterContinuousTimeMode",
     "fmi2CompletedIntegratorStep",
-    "fmi3InstantiateCoSimulation",
-    "fmi3GetVersion",
     "rust_eh_personality",
     "main",
 ];
 
 /// The library resolves every one of [`EXPORTED_FUNCTIONS`] and nothing
-/// else: no Model Exchange or FMI 3 names, and (`nm -D --defined-only`, if
+/// else of FMI 2.0: no Model Exchange names, and (`nm -D --defined-only`, if
 /// `nm` is installed) its defined dynamic symbols are exactly those 34
-/// functions. `fmi2GetVersion` is "2.0", `fmi2GetTypesPlatform` "default", and
+/// functions and the 75 of the FMI 3.0 layer in the same binary. `fmi2GetVersion` is "2.0", `fmi2GetTypesPlatform` "default", and
 /// the binary accepts `M`'s GUID.
 pub fn exported_symbols<M: Model>(library: &Path) {
     let names: BTreeSet<&str> = EXPORTED_FUNCTIONS.iter().copied().collect();
@@ -56,11 +54,15 @@ pub fn exported_symbols<M: Model>(library: &Path) {
         let found = unsafe { raw.get::<*const ()>(symbol.as_bytes()) };
         assert!(
             found.is_err(),
-            "{name} resolves: the binary exports more than FMI 2.0 co-simulation"
+            "{name} resolves: the binary exports FMI 2.0 model-exchange functions"
         );
     }
 
-    let expected: BTreeSet<String> = names.iter().map(|s| s.to_string()).collect();
+    let expected: BTreeSet<String> = names
+        .iter()
+        .chain(fmi2::fmi3::EXPORTED_FUNCTIONS.iter())
+        .map(|s| s.to_string())
+        .collect();
     if cfg!(windows) {
         let bytes = std::fs::read(library).unwrap_or_else(|e| panic!("{}: {e}", library.display()));
         let exported: BTreeSet<String> = pe_exported_names(&bytes)
