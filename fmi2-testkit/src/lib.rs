@@ -15,7 +15,8 @@ pub mod conformance;
 pub mod counting_allocator;
 pub mod cross_check;
 pub mod fuzz;
-pub mod loader;
+/// The loader lives in its own crate (the packager and the engine use it too).
+pub use fmi2_loader as loader;
 pub mod persist;
 pub mod reliability;
 pub mod rng;

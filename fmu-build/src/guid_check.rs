@@ -1,7 +1,7 @@
 //! Does an FMU binary accept a GUID? Shared by the packager (binaries of this
 //! machine's kind) and `fmu-probe` (win64 DLLs, run under Wine).
 
-use fmi2_testkit::loader::{Library, Slave};
+use fmi2_loader::{Library, Slave};
 use std::path::Path;
 
 /// Load `binary` and instantiate it with `guid`; the error holds the FMU's

@@ -1,6 +1,6 @@
-//! Load a built FMU binary through its C symbols: the ABI
-//! tests and the packager's GUID check drive the real `.so` with this, exactly
-//! as an importer would.
+//! Load a built FMI 2.0 FMU binary through its C symbols: the ABI tests, the
+//! packager's GUID check and the co-simulation engine drive the real `.so`
+//! with this, exactly as an importer would.
 
 use fmi2::types::{CallbackFunctions, Component, FmuState, Status};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
@@ -149,7 +149,8 @@ pub struct LogRecord {
     pub raw_message: String,
 }
 
-type Records = Mutex<Vec<LogRecord>>;
+/// Where the recording logger appends (the callbacks' `componentEnvironment`).
+pub type Records = Mutex<Vec<LogRecord>>;
 
 /// The importer-side logger. FMI declares it variadic; a non-variadic
 /// function with the same leading parameters is what every C and Python
