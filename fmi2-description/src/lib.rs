@@ -1,12 +1,21 @@
 //! modelDescription.xml, the GUID, and `documentation/index.html`, all
-//! generated from a model's variable table (`serde` + `quick-xml`).
+//! generated from a model's variable table (`serde` + `quick-xml`): the
+//! FMI 2.0 description here, the FMI 3.0 one in [`fmi3`], both from the same
+//! table.
 
-use fmi2::logger::Category;
+mod common;
+pub mod fmi3;
+
+use common::{
+    braced_hash, default_experiment, html_page, log_categories, range_text, unit_definitions,
+    unit_text, xml_document, DefaultExperimentXml, HtmlRow, LogCategories, UnitDefinitions,
+};
 use fmi2::model::Model;
 use fmi2::variables::{format_real, Access, Causality, Variable};
 use serde::Serialize;
-use sha2::{Digest, Sha256};
 use std::path::Path;
+
+pub use fmi3::{documentation_html_fmi3, instantiation_token, model_description_fmi3};
 
 /// Name of the tool written to `generationTool`.
 pub const GENERATION_TOOL: &str = concat!("fmi2-rs ", env!("CARGO_PKG_VERSION"));
@@ -33,9 +42,9 @@ struct FmiModelDescription<'a> {
     #[serde(rename = "CoSimulation")]
     co_simulation: CoSimulation<'a>,
     #[serde(rename = "UnitDefinitions")]
-    unit_definitions: UnitDefinitions<'a>,
+    unit_definitions: UnitDefinitions<'static>,
     #[serde(rename = "LogCategories")]
-    log_categories: LogCategories<'a>,
+    log_categories: LogCategories<'static>,
     #[serde(rename = "DefaultExperiment")]
     default_experiment: DefaultExperimentXml,
     #[serde(rename = "ModelVariables")]
@@ -68,72 +77,6 @@ struct CoSimulation<'a> {
     can_serialize_fmu_state: bool,
     #[serde(rename = "@providesDirectionalDerivative")]
     provides_directional_derivative: bool,
-}
-
-#[derive(Serialize)]
-struct UnitDefinitions<'a> {
-    #[serde(rename = "Unit")]
-    units: Vec<UnitXml<'a>>,
-}
-
-#[derive(Serialize)]
-struct UnitXml<'a> {
-    #[serde(rename = "@name")]
-    name: &'a str,
-    #[serde(rename = "BaseUnit")]
-    base_unit: BaseUnitXml,
-    #[serde(rename = "DisplayUnit", skip_serializing_if = "Vec::is_empty")]
-    display_units: Vec<DisplayUnitXml<'a>>,
-}
-
-#[derive(Serialize)]
-struct BaseUnitXml {
-    #[serde(rename = "@kg", skip_serializing_if = "is_zero")]
-    kg: i32,
-    #[serde(rename = "@m", skip_serializing_if = "is_zero")]
-    m: i32,
-    #[serde(rename = "@s", skip_serializing_if = "is_zero")]
-    s: i32,
-    #[serde(rename = "@rad", skip_serializing_if = "is_zero")]
-    rad: i32,
-}
-
-fn is_zero(v: &i32) -> bool {
-    *v == 0
-}
-
-#[derive(Serialize)]
-struct DisplayUnitXml<'a> {
-    #[serde(rename = "@name")]
-    name: &'a str,
-    #[serde(rename = "@factor")]
-    factor: String,
-    #[serde(rename = "@offset")]
-    offset: String,
-}
-
-#[derive(Serialize)]
-struct LogCategories<'a> {
-    #[serde(rename = "Category")]
-    categories: Vec<CategoryXml<'a>>,
-}
-
-#[derive(Serialize)]
-struct CategoryXml<'a> {
-    #[serde(rename = "@name")]
-    name: &'a str,
-    #[serde(rename = "@description")]
-    description: &'a str,
-}
-
-#[derive(Serialize)]
-struct DefaultExperimentXml {
-    #[serde(rename = "@startTime")]
-    start_time: String,
-    #[serde(rename = "@stopTime")]
-    stop_time: String,
-    #[serde(rename = "@stepSize")]
-    step_size: String,
 }
 
 #[derive(Serialize)]
@@ -250,7 +193,6 @@ fn render<M: Model>(guid: &str) -> String {
             .map(|(i, _)| UnknownXml { index: i + 1 })
             .collect(),
     };
-    let experiment = M::DEFAULT_EXPERIMENT;
     let description = FmiModelDescription {
         fmi_version: "2.0",
         model_name: M::MODEL_IDENTIFIER,
@@ -273,43 +215,9 @@ fn render<M: Model>(guid: &str) -> String {
             can_serialize_fmu_state: true,
             provides_directional_derivative: false,
         },
-        unit_definitions: UnitDefinitions {
-            units: M::UNITS
-                .iter()
-                .map(|u| UnitXml {
-                    name: u.name,
-                    base_unit: BaseUnitXml {
-                        kg: u.base.kg,
-                        m: u.base.m,
-                        s: u.base.s,
-                        rad: u.base.rad,
-                    },
-                    display_units: u
-                        .display_units
-                        .iter()
-                        .map(|d| DisplayUnitXml {
-                            name: d.name,
-                            factor: format_real(d.factor),
-                            offset: format_real(d.offset),
-                        })
-                        .collect(),
-                })
-                .collect(),
-        },
-        log_categories: LogCategories {
-            categories: Category::ALL
-                .iter()
-                .map(|c| CategoryXml {
-                    name: c.name(),
-                    description: c.description(),
-                })
-                .collect(),
-        },
-        default_experiment: DefaultExperimentXml {
-            start_time: format_real(experiment.start_time),
-            stop_time: format_real(experiment.stop_time),
-            step_size: format_real(experiment.step_size),
-        },
+        unit_definitions: unit_definitions::<M>(),
+        log_categories: log_categories(),
+        default_experiment: default_experiment::<M>(),
         model_variables: ModelVariables {
             variables: variables
                 .iter()
@@ -326,29 +234,13 @@ fn render<M: Model>(guid: &str) -> String {
             }),
         },
     };
-    let mut body = String::new();
-    let mut serializer = quick_xml::se::Serializer::new(&mut body);
-    serializer.indent(' ', 2);
-    description
-        .serialize(serializer)
-        .expect("a model description always serializes");
-    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
+    xml_document(&description)
 }
 
 /// The GUID: a hash of everything in the description, so any change to the
 /// interface (names, references, units, start values, texts) changes it.
 pub fn guid<M: Model>() -> String {
-    let digest = Sha256::digest(render::<M>("").as_bytes());
-    let h: Vec<String> = digest[..16].iter().map(|b| format!("{b:02x}")).collect();
-    let h = h.concat();
-    format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &h[0..8],
-        &h[8..12],
-        &h[12..16],
-        &h[16..20],
-        &h[20..32]
-    )
+    braced_hash(&render::<M>(""))
 }
 
 /// The complete modelDescription.xml.
@@ -356,87 +248,62 @@ pub fn model_description<M: Model>() -> String {
     render::<M>(&guid::<M>())
 }
 
-fn html_escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
 /// `documentation/index.html`: the model's own text plus the variable table.
 pub fn documentation_html<M: Model>() -> String {
     let defaults = M::new();
-    let mut rows = String::new();
-    for v in M::VARIABLES {
-        let start = if v.has_start() {
-            v.value_text(&defaults)
-        } else {
-            String::new()
-        };
-        let unit = match (v.unit, v.display_unit) {
-            (Some(u), Some(d)) => format!("{u} (shown in {d})"),
-            (Some(u), None) => u.to_string(),
-            _ => String::new(),
-        };
-        let range = match (v.min, v.max) {
-            (Some(a), Some(b)) => format!("[{}, {}]", format_real(a), format_real(b)),
-            (Some(a), None) => format!("&ge; {}", format_real(a)),
-            (None, Some(b)) => format!("&le; {}", format_real(b)),
-            (None, None) => String::new(),
-        };
-        rows.push_str(&format!(
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            html_escape(v.name),
-            v.value_reference,
-            v.causality.name(),
-            v.var_type().name(),
-            html_escape(&unit),
-            start,
-            range,
-            html_escape(v.description),
-        ));
-    }
-    format!(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{id}</title>\n\
-<style>body{{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}}\
-table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:.2em .5em;vertical-align:top}}\
-th{{background:#eee}}code{{white-space:nowrap}}</style>\n</head>\n<body>\n<h1>{id}</h1>\n\
-<p>{desc}</p>\n<p>FMI 2.0 co-simulation FMU, GUID <code>{guid}</code>, version {version}.</p>\n{doc}\n\
-<h2>Variables</h2>\n<table>\n<tr><th>name</th><th>value reference</th><th>causality</th><th>type</th>\
-<th>unit</th><th>default</th><th>range</th><th>description</th></tr>\n{rows}</table>\n\
-<h2>Log categories</h2>\n<ul>\n{cats}</ul>\n</body>\n</html>\n",
-        id = M::MODEL_IDENTIFIER,
-        desc = html_escape(M::DESCRIPTION),
-        guid = guid::<M>(),
-        version = M::VERSION,
-        doc = M::DOCUMENTATION_HTML,
-        rows = rows,
-        cats = Category::ALL
-            .iter()
-            .map(|c| format!("<li><code>{}</code>: {}</li>\n", c.name(), c.description()))
-            .collect::<String>(),
-    )
+    let rows: String = M::VARIABLES
+        .iter()
+        .map(|v| {
+            HtmlRow {
+                name: v.name,
+                value_reference: v.value_reference,
+                causality: v.causality.name(),
+                type_name: v.var_type().name(),
+                unit: unit_text(v),
+                start: if v.has_start() {
+                    v.value_text(&defaults)
+                } else {
+                    String::new()
+                },
+                range: range_text(v),
+                description: v.description,
+            }
+            .render()
+        })
+        .collect();
+    let interface = format!(
+        "FMI 2.0 co-simulation FMU, GUID <code>{}</code>, version {}.",
+        guid::<M>(),
+        M::VERSION
+    );
+    html_page::<M>(&interface, &rows, "")
 }
 
-/// Compare the checked-in `<dir>/<id>.xml` and `<dir>/<id>.html` with the
-/// generator; with `UPDATE_MODEL_DESCRIPTION=1` rewrite them instead.
-/// Returns a description of the drift, if any.
+/// Compare the checked-in `<dir>/<id>.xml` and `<dir>/<id>.html` (FMI 2.0)
+/// and `<dir>/fmi3/<id>.xml` and `<dir>/fmi3/<id>.html` (FMI 3.0) with the
+/// generator; with `UPDATE_MODEL_DESCRIPTION=1` rewrite them instead. Also
+/// checks that the GUID and the instantiation token the binary embeds are
+/// the current ones. Returns a description of the drift, if any.
 pub fn check_generated_files<M: Model>(dir: &Path) -> Result<(), String> {
+    let id = M::MODEL_IDENTIFIER;
+    let fmi3_dir = dir.join("fmi3");
     let files = [
+        (dir.join(format!("{id}.xml")), model_description::<M>()),
+        (dir.join(format!("{id}.html")), documentation_html::<M>()),
         (
-            format!("{}.xml", M::MODEL_IDENTIFIER),
-            model_description::<M>(),
+            fmi3_dir.join(format!("{id}.xml")),
+            model_description_fmi3::<M>(),
         ),
         (
-            format!("{}.html", M::MODEL_IDENTIFIER),
-            documentation_html::<M>(),
+            fmi3_dir.join(format!("{id}.html")),
+            documentation_html_fmi3::<M>(),
         ),
     ];
     let update = std::env::var("UPDATE_MODEL_DESCRIPTION").is_ok_and(|v| v == "1");
-    for (name, generated) in files {
-        let path = dir.join(&name);
+    for (path, generated) in files {
         if update {
-            std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+            let parent = path.parent().expect("a file in a directory");
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
             std::fs::write(&path, generated).map_err(|e| format!("{}: {e}", path.display()))?;
             continue;
         }
@@ -449,21 +316,33 @@ pub fn check_generated_files<M: Model>(dir: &Path) -> Result<(), String> {
             ));
         }
     }
-    if !update && M::GUID != guid::<M>() {
-        return Err(format!(
-            "{} embeds the GUID {} but its table hashes to {}: rebuild (its build.rs reads \
-             the checked-in XML)",
-            M::MODEL_IDENTIFIER,
-            M::GUID,
-            guid::<M>()
-        ));
+    if update {
+        return Ok(());
+    }
+    let embedded = [
+        ("GUID", M::GUID, guid::<M>()),
+        (
+            "instantiation token",
+            M::INSTANTIATION_TOKEN,
+            instantiation_token::<M>(),
+        ),
+    ];
+    for (what, embedded, current) in embedded {
+        if embedded != current {
+            return Err(format!(
+                "{id} embeds the {what} {embedded} but its table hashes to {current}: rebuild \
+                 (its build.rs reads the checked-in XML)"
+            ));
+        }
     }
     Ok(())
 }
 
 /// Consistency checks of a variable table that the type system cannot make:
 /// unique names and value references, units declared in `UNITS`, start
-/// values finite and inside their range. Each model crate runs this in a test.
+/// values finite and inside their range, and what the FMI 3.0 view needs
+/// ([`fmi3::table_problems`]: arrays, enumerations, references unique across
+/// types). Each model crate runs this in a test.
 pub fn check_table<M: Model>() -> Result<(), String> {
     let defaults = M::new();
     let mut problems = Vec::new();
@@ -525,6 +404,7 @@ pub fn check_table<M: Model>() -> Result<(), String> {
             }
         }
     }
+    problems.extend(fmi3::table_problems(variables, M::ARRAYS, &defaults));
     if problems.is_empty() {
         Ok(())
     } else {

@@ -165,6 +165,11 @@ pub struct ArrayVariable {
     pub len: usize,
 }
 
+/// Value reference of FMI 3.0's independent variable `time` (FMI 3.0 wants
+/// exactly one; its value is the FMU time, which no table row can read).
+/// It is outside every table: table references stay below `u16::MAX`.
+pub const FMI3_TIME_VALUE_REFERENCE: u32 = u16::MAX as u32;
+
 impl<M> Variable<M> {
     const fn base(value_reference: u32, name: &'static str, access: Access<M>) -> Self {
         Variable {
