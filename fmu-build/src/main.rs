@@ -1,5 +1,7 @@
 //! `cargo run --release -p fmu-build [-- --out DIR] [--platforms linux64,win64]`:
-//! build both FMU binaries and package them as `.fmu` files in one folder.
+//! build both FMU binaries and package them as `.fmu` files in one folder:
+//! `<id>.fmu` (FMI 2.0) and `<id>-fmi3.fmu` (FMI 3.0) per FMU, both holding
+//! the same binary, which exports both interfaces.
 //!
 //! Without `--platforms` the binaries are this machine's native build
 //! (`binaries/linux64`, linked against the local glibc): the quick build for
@@ -9,11 +11,14 @@
 //! source, mingw-w64 as the linker); `scripts/setup-cross.sh` installs both.
 //!
 //! The packaged modelDescription.xml and documentation are the checked-in,
-//! generated files under `modelDescription/` (a test keeps them equal to the
-//! generator). Before writing an archive the packager loads each freshly
-//! built binary it can run and instantiates it with the XML's GUID (linux64
-//! natively, win64 under Wine when present), so a stale description and a
-//! new binary can never be packaged together.
+//! generated files under `modelDescription/` (FMI 2.0) and
+//! `modelDescription/fmi3/` (FMI 3.0); a test keeps them equal to the
+//! generator. Before writing the archives the packager loads each freshly
+//! built binary it can run and instantiates it with the FMI 2.0 XML's GUID
+//! and, through `fmi3InstantiateCoSimulation`, with the FMI 3.0 XML's
+//! instantiation token (linux64 natively, win64 under Wine when present), so
+//! a stale description and a new binary can never be packaged together, nor
+//! a binary without the FMI 3.0 interface into an FMI 3.0 archive.
 
 mod guid_check;
 mod package;
@@ -59,6 +64,14 @@ impl Platform {
         }
     }
 
+    /// The FMI 3.0 platform tuple (the folder inside the archive).
+    fn folder_fmi3(self) -> &'static str {
+        match self {
+            Platform::Native | Platform::Linux64 => "x86_64-linux",
+            Platform::Win64 => "x86_64-windows",
+        }
+    }
+
     /// The file cargo writes for a cdylib package.
     fn cargo_file(self, package: &str) -> String {
         let stem = package.replace('-', "_");
@@ -68,10 +81,21 @@ impl Platform {
         }
     }
 
-    fn archive_path(self, id: &str) -> String {
+    fn archive_path(self, id: &str, fmi: Fmi) -> String {
         let suffix = if self == Platform::Win64 { "dll" } else { "so" };
-        format!("binaries/{}/{id}.{suffix}", self.folder())
+        let folder = match fmi {
+            Fmi::V2 => self.folder(),
+            Fmi::V3 => self.folder_fmi3(),
+        };
+        format!("binaries/{folder}/{id}.{suffix}")
     }
+}
+
+/// The FMI version of an archive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Fmi {
+    V2,
+    V3,
 }
 
 struct Options {
@@ -85,7 +109,8 @@ fn usage() -> &'static str {
     "usage: fmu-build [--out DIR] [--platforms linux64,win64] [--debug] [--no-build]\n\
      \n\
      Builds the cdylibs of fmu-plant and fmu-controller and writes\n\
-     DIR/AuvHeadingPlant.fmu and DIR/AuvHeadingController.fmu.\n\
+     DIR/AuvHeadingPlant.fmu and DIR/AuvHeadingController.fmu (FMI 2.0) and\n\
+     DIR/AuvHeadingPlant-fmi3.fmu and DIR/AuvHeadingController-fmi3.fmu (FMI 3.0).\n\
      --platforms LIST  portable release binaries for each platform of LIST\n\
      \x20                 (linux64: glibc >= 2.17; win64: Windows 10 or later), copied\n\
      \x20                 also to DIR/binaries/<platform>/ for the platform tests;\n\
@@ -240,17 +265,19 @@ fn wine_available() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
-/// Instantiate a win64 DLL with `guid` under Wine (tools/wine/run.sh).
+/// Instantiate a win64 DLL with `guid` and `token` under Wine
+/// (tools/wine/run.sh).
 fn check_guid_under_wine(
     root: &Path,
     probe: &Path,
     binary: &Path,
-    guid: &str,
+    (guid, token): (&str, &str),
 ) -> Result<(), String> {
     let output = Command::new(root.join("tools/wine/run.sh"))
         .arg(probe)
         .arg(binary)
         .arg(guid)
+        .arg(token)
         .output()
         .map_err(|e| format!("cannot run tools/wine/run.sh: {e}"))?;
     if output.status.success() {
@@ -264,14 +291,16 @@ fn check_guid_under_wine(
     }
 }
 
-/// Checks of one freshly built binary before it is packaged.
+/// Checks of one freshly built binary before it is packaged: `ids` are the
+/// GUID of the FMI 2.0 description and the token of the FMI 3.0 one.
 fn check_binary(
     platform: Platform,
     root: &Path,
     probe: Option<&Path>,
     binary: &Path,
-    guid: &str,
+    ids: (&str, &str),
 ) -> Result<(), String> {
+    let (guid, token) = ids;
     if platform == Platform::Linux64 {
         match newest_glibc_version(binary)? {
             Some(v) if v > OLDEST_GLIBC => {
@@ -288,7 +317,7 @@ fn check_binary(
         }
     }
     let checked = match (platform, probe) {
-        (Platform::Win64, Some(probe)) => check_guid_under_wine(root, probe, binary, guid),
+        (Platform::Win64, Some(probe)) => check_guid_under_wine(root, probe, binary, ids),
         (Platform::Win64, None) => {
             println!(
                 "win64: {} not instantiated (no wine here)",
@@ -296,12 +325,13 @@ fn check_binary(
             );
             Ok(())
         }
-        _ => guid_check::instantiate_with(binary, guid),
+        _ => guid_check::instantiate_with(binary, guid)
+            .and_then(|()| guid_check::instantiate_fmi3_with(binary, token)),
     };
     checked.map_err(|reasons| {
         format!(
-            "{} refuses the GUID {guid}: {reasons}\n\
-             regenerate the description with `UPDATE_MODEL_DESCRIPTION=1 cargo test --release --lib`",
+            "{} refuses the GUID {guid} or the instantiation token {token}: {reasons}\n\
+             regenerate the descriptions with `UPDATE_MODEL_DESCRIPTION=1 cargo test --release --lib`",
             binary.display()
         )
     })
@@ -312,6 +342,28 @@ struct Built {
     dir: PathBuf,
 }
 
+/// A checked-in description and documentation.
+struct Description {
+    xml: String,
+    html: String,
+}
+
+impl Description {
+    /// `modelDescription/<dir><id>.xml` and `.html`.
+    fn read(root: &Path, dir: &str, id: &str) -> Result<Description, String> {
+        let read = |extension: &str| {
+            let path = root.join(format!("modelDescription/{dir}{id}.{extension}"));
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))
+        };
+        Ok(Description {
+            xml: read("xml")?,
+            html: read("html")?,
+        })
+    }
+}
+
+/// Write `<id>.fmu` and `<id>-fmi3.fmu`; returns each path with its FMI
+/// version and its GUID or instantiation token.
 fn package(
     root: &Path,
     out: &Path,
@@ -319,20 +371,21 @@ fn package(
     probe: Option<&Path>,
     stage: bool,
     (package, id): (&str, &str),
-) -> Result<(PathBuf, String), String> {
+) -> Result<Vec<(PathBuf, Fmi, String)>, String> {
     let read = |path: PathBuf| std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()));
-    let xml = String::from_utf8(read(root.join(format!("modelDescription/{id}.xml")))?)
-        .map_err(|e| format!("{id}.xml: {e}"))?;
-    let html = String::from_utf8(read(root.join(format!("modelDescription/{id}.html")))?)
-        .map_err(|e| format!("{id}.html: {e}"))?;
-    let guid = fmi2::build_support::guid_attribute(&xml)
+    let fmi2 = Description::read(root, "", id)?;
+    let fmi3 = Description::read(root, "fmi3/", id)?;
+    let guid = fmi2::build_support::guid_attribute(&fmi2.xml)
         .ok_or_else(|| format!("{id}.xml has no guid attribute"))?
+        .to_string();
+    let token = fmi2::build_support::instantiation_token_attribute(&fmi3.xml)
+        .ok_or_else(|| format!("fmi3/{id}.xml has no instantiationToken attribute"))?
         .to_string();
 
     let mut binaries = Vec::new();
     for b in built {
         let binary = b.dir.join(b.platform.cargo_file(package));
-        check_binary(b.platform, root, probe, &binary, &guid)?;
+        check_binary(b.platform, root, probe, &binary, (&guid, &token))?;
         let bytes = read(binary.clone())?;
         if stage {
             // The platform tests load exactly these bytes: a later test build
@@ -342,33 +395,63 @@ fn package(
             let copy = staged.join(b.platform.cargo_file(package));
             std::fs::write(&copy, &bytes).map_err(|e| format!("{}: {e}", copy.display()))?;
         }
-        binaries.push((b.platform.archive_path(id), bytes));
+        binaries.push((b.platform, bytes));
     }
 
-    let path = out.join(format!("{id}.fmu"));
-    write_fmu(
-        &path,
-        &FmuContents {
-            model_description: &xml,
-            documentation_html: &html,
-            binaries: &binaries,
-        },
-    )
-    .map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok((path, guid))
+    let archives = [
+        (Fmi::V2, format!("{id}.fmu"), &fmi2, guid),
+        (Fmi::V3, format!("{id}-fmi3.fmu"), &fmi3, token),
+    ];
+    let mut written = Vec::new();
+    for (fmi, name, description, identity) in archives {
+        let path = out.join(name);
+        let binaries: Vec<(String, Vec<u8>)> = binaries
+            .iter()
+            .map(|(platform, bytes)| (platform.archive_path(id, fmi), bytes.clone()))
+            .collect();
+        write_fmu(
+            &path,
+            &FmuContents {
+                model_description: &description.xml,
+                documentation_html: &description.html,
+                binaries: &binaries,
+            },
+        )
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+        written.push((path, fmi, identity));
+    }
+    Ok(written)
 }
 
-fn write_index(out: &Path, written: &[(String, String)], folders: &[&str]) -> Result<(), String> {
-    let binaries: Vec<String> = folders.iter().map(|f| format!("`binaries/{f}/`")).collect();
+/// `README.md` of the output folder: `written` is (archive, FMI version,
+/// GUID or instantiation token) per archive.
+fn write_index(
+    out: &Path,
+    written: &[(String, Fmi, String)],
+    platforms: &[Platform],
+) -> Result<(), String> {
+    let folders = |folder: fn(Platform) -> &'static str| {
+        let names: Vec<String> = platforms
+            .iter()
+            .map(|&p| format!("`binaries/{}/`", folder(p)))
+            .collect();
+        names.join(" and ")
+    };
     let mut text = format!(
-        "# FMUs\n\nFMI 2.0 co-simulation FMUs built by `cargo run --release -p fmu-build`.\n\
-         Each archive holds `modelDescription.xml`, the binaries under {}\n\
+        "# FMUs\n\nCo-simulation FMUs built by `cargo run --release -p fmu-build`: `<id>.fmu` is\n\
+         FMI 2.0 (binaries under {}), `<id>-fmi3.fmu` is FMI 3.0 (binaries under {}),\n\
+         the same binary in both. Each archive holds `modelDescription.xml`, the binaries\n\
          and `documentation/index.html` (every variable with unit, default and meaning).\n\n\
-         | FMU | GUID |\n|---|---|\n",
-        binaries.join(" and ")
+         | FMU | FMI | GUID / instantiation token |\n|---|---|---|\n",
+        folders(Platform::folder),
+        folders(Platform::folder_fmi3)
     );
-    for (file, guid) in written {
-        text.push_str(&format!("| `{file}` | `{guid}` |\n"));
+    for (file, fmi, identity) in written {
+        let version = match fmi {
+            Fmi::V2 => "2.0",
+            Fmi::V3 => "3.0",
+        };
+        text.push_str(&format!("| `{file}` | {version} | `{identity}` |\n"));
     }
     text.push_str(
         "\nConnect `AuvHeadingPlant.heading_measured` to `AuvHeadingController.heading_measured` and\n\
@@ -415,12 +498,18 @@ fn run() -> Result<(), String> {
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut written = Vec::new();
     for fmu in FMUS {
-        let (path, guid) = package(&root, &out, &built, probe.as_deref(), portable, fmu)?;
-        println!("wrote {} (GUID {guid})", path.display());
-        written.push((format!("{}.fmu", fmu.1), guid));
+        for (path, fmi, identity) in package(&root, &out, &built, probe.as_deref(), portable, fmu)?
+        {
+            let what = match fmi {
+                Fmi::V2 => "GUID",
+                Fmi::V3 => "instantiation token",
+            };
+            println!("wrote {} ({what} {identity})", path.display());
+            let name = path.file_name().expect("an archive file").to_string_lossy();
+            written.push((name.into_owned(), fmi, identity));
+        }
     }
-    let folders: Vec<&str> = options.platforms.iter().map(|p| p.folder()).collect();
-    write_index(&out, &written, &folders)
+    write_index(&out, &written, &options.platforms)
 }
 
 fn main() -> ExitCode {
@@ -452,8 +541,22 @@ mod tests {
     fn platforms_name_their_folders_and_files() {
         assert_eq!(Platform::parse("win64"), Ok(Platform::Win64));
         assert!(Platform::parse("darwin64").is_err());
-        assert_eq!(Platform::Win64.archive_path("M"), "binaries/win64/M.dll");
-        assert_eq!(Platform::Linux64.archive_path("M"), "binaries/linux64/M.so");
+        assert_eq!(
+            Platform::Win64.archive_path("M", Fmi::V2),
+            "binaries/win64/M.dll"
+        );
+        assert_eq!(
+            Platform::Linux64.archive_path("M", Fmi::V2),
+            "binaries/linux64/M.so"
+        );
+        assert_eq!(
+            Platform::Win64.archive_path("M", Fmi::V3),
+            "binaries/x86_64-windows/M.dll"
+        );
+        assert_eq!(
+            Platform::Native.archive_path("M", Fmi::V3),
+            "binaries/x86_64-linux/M.so"
+        );
         assert_eq!(Platform::Native.cargo_file("fmu-plant"), "libfmu_plant.so");
         assert_eq!(Platform::Win64.cargo_file("fmu-plant"), "fmu_plant.dll");
     }

@@ -1,5 +1,6 @@
 //! `.fmu` packaging: a zip with modelDescription.xml, one binary per
-//! platform under `binaries/<platform>/` (the FMI 2.0 platform names) and the
+//! platform under `binaries/<platform>/` (the FMI 2.0 platform names in a
+//! 2.0 archive, the FMI 3.0 platform tuples in a 3.0 one) and the
 //! documentation.
 
 use std::io::{self, Write};
@@ -11,7 +12,8 @@ use zip::{CompressionMethod, DateTime, ZipWriter};
 pub struct FmuContents<'a> {
     pub model_description: &'a str,
     pub documentation_html: &'a str,
-    /// (path inside the archive, bytes): `binaries/linux64/<id>.so`, ...
+    /// (path inside the archive, bytes): `binaries/linux64/<id>.so` (FMI 2.0),
+    /// `binaries/x86_64-linux/<id>.so` (FMI 3.0), ...
     pub binaries: &'a [(String, Vec<u8>)],
 }
 
