@@ -438,10 +438,11 @@ fn write_index(
         names.join(" and ")
     };
     let mut text = format!(
-        "# FMUs\n\nCo-simulation FMUs built by `cargo run --release -p fmu-build`: `<id>.fmu` is\n\
-         FMI 2.0 (binaries under {}), `<id>-fmi3.fmu` is FMI 3.0 (binaries under {}),\n\
-         the same binary in both. Each archive holds `modelDescription.xml`, the binaries\n\
-         and `documentation/index.html` (every variable with unit, default and meaning).\n\n\
+        "# FMUs\n\nCo-simulation FMUs built by `cargo run --release -p fmu-build`:\n\
+         `<id>.fmu` is FMI 2.0 (binaries under {}),\n\
+         `<id>-fmi3.fmu` is FMI 3.0 (binaries under {}), the same binary in both.\n\
+         Each archive holds `modelDescription.xml`, the binaries and\n\
+         `documentation/index.html` (every variable with unit, default and meaning).\n\n\
          | FMU | FMI | GUID / instantiation token |\n|---|---|---|\n",
         folders(Platform::folder),
         folders(Platform::folder_fmi3)

@@ -47,6 +47,16 @@ def controller_fmu_path(directory: Path | None = None) -> Path:
     return (directory or fmu_dir()) / f"{CONTROLLER_MODEL_IDENTIFIER}.fmu"
 
 
+def plant_fmu_fmi3(directory: Path | None = None) -> Path:
+    """Return the path of the FMI 3.0 ``AuvHeadingPlant-fmi3.fmu`` in ``directory`` (default :func:`fmu_dir`)."""
+    return (directory or fmu_dir()) / f"{PLANT_MODEL_IDENTIFIER}-fmi3.fmu"
+
+
+def controller_fmu_fmi3(directory: Path | None = None) -> Path:
+    """Return the path of the FMI 3.0 ``AuvHeadingController-fmi3.fmu`` in ``directory`` (default :func:`fmu_dir`)."""
+    return (directory or fmu_dir()) / f"{CONTROLLER_MODEL_IDENTIFIER}-fmi3.fmu"
+
+
 def cargo_target_dir() -> Path:
     """Return cargo's target directory: ``$CARGO_TARGET_DIR`` (relative to the
     current directory, as cargo reads it) or ``target/`` in the repository."""
