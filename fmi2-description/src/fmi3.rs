@@ -291,12 +291,13 @@ fn variable_xml<M>(v: &View<'_, M>, defaults: &M) -> TypedVariable {
             start: v.rows.len(),
         }),
     };
-    match type_name(first) {
-        "Float64" => TypedVariable::Float64(xml),
-        "Int32" => TypedVariable::Int32(xml),
-        "Enumeration" => TypedVariable::Enumeration(xml),
-        _ => TypedVariable::Boolean(xml),
-    }
+    let typed: fn(VariableXml) -> TypedVariable = match (first.var_type(), first.enumeration) {
+        (VarType::Real, _) => TypedVariable::Float64,
+        (VarType::Integer, None) => TypedVariable::Int32,
+        (VarType::Integer, Some(_)) => TypedVariable::Enumeration,
+        (VarType::Boolean, _) => TypedVariable::Boolean,
+    };
+    typed(xml)
 }
 
 /// The independent variable: no start value, no `initial` (FMI 3.0 forbids both).
