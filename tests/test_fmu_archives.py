@@ -1,5 +1,6 @@
 """What is inside each .fmu: the FMI 2.0 layout and a binary that depends on
-system libraries only."""
+system libraries only; the FMI 3.0 archive beside it with the checked-in FMI 3.0
+description and the same binary."""
 
 from __future__ import annotations
 
@@ -10,6 +11,8 @@ import zipfile
 from pathlib import Path
 
 import pytest
+
+from auvsim.paths import repo_root
 
 #: Libraries every Linux process has; anything else would have to ship in the FMU.
 SYSTEM_LIBRARIES = {
@@ -39,6 +42,25 @@ def test_archive_layout_and_system_only_dependencies(
     assert libraries <= SYSTEM_LIBRARIES, f"{identifier}: non-system dependencies {libraries - SYSTEM_LIBRARIES}"
 
 
+@pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
+def test_fmi3_archive_beside_the_fmi2_one(which: str, request: pytest.FixtureRequest) -> None:
+    """``<id>-fmi3.fmu``: the checked-in FMI 3.0 description and documentation, and
+    the FMI 2.0 archive's binary under the FMI 3.0 platform name."""
+    fmu: Path = request.getfixturevalue(which)
+    identifier = fmu.stem
+    fmi3 = fmu.with_name(f"{identifier}-fmi3.fmu")
+    assert fmi3.is_file(), f"{fmi3} missing: fmu-build writes it beside {fmu.name}"
+    checked_in = repo_root() / "modelDescription" / "fmi3"
+    with zipfile.ZipFile(fmi3) as archive, zipfile.ZipFile(fmu) as fmi2_archive:
+        linux = f"binaries/x86_64-linux/{identifier}.so"
+        names = set(archive.namelist())
+        assert {"modelDescription.xml", linux, "documentation/index.html"} <= names, names
+        assert all(not n.startswith("binaries/") or "/x86_64-" in n for n in names), names
+        assert archive.read("modelDescription.xml") == (checked_in / f"{identifier}.xml").read_bytes()
+        assert archive.read("documentation/index.html") == (checked_in / f"{identifier}.html").read_bytes()
+        assert archive.read(linux) == fmi2_archive.read(f"binaries/linux64/{identifier}.so")
+
+
 #: Set by scripts/test-platforms.sh for the portable release FMUs (fmu-build --platforms linux64,win64).
 PORTABLE = os.environ.get("AUV_PORTABLE_FMUS") == "1"
 
@@ -57,8 +79,9 @@ WINDOWS_SYSTEM_DLLS = {
     "bcryptprimitives.dll",
 }
 
-#: The 34 functions of the FMI 2.0 co-simulation API, and nothing else.
+#: The 34 functions of the FMI 2.0 co-simulation API and the 75 of fmi3Functions.h, and nothing else.
 FMI2_FUNCTION_COUNT = 34
+FMI3_FUNCTION_COUNT = 75
 
 
 def _glibc_versions(binary: Path) -> set[tuple[int, int]]:
@@ -70,7 +93,7 @@ def _glibc_versions(binary: Path) -> set[tuple[int, int]]:
 @pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
 def test_portable_archive_has_both_platforms(which: str, request: pytest.FixtureRequest, tmp_path: Path) -> None:
     """linux64 needs no glibc newer than 2.17; win64 imports Windows system DLLs only
-    and exports exactly the FMI 2.0 co-simulation functions."""
+    and exports exactly the FMI 2.0 and FMI 3.0 co-simulation functions."""
     fmu: Path = request.getfixturevalue(which)
     identifier = fmu.stem
     linux, windows = f"binaries/linux64/{identifier}.so", f"binaries/win64/{identifier}.dll"
@@ -88,4 +111,6 @@ def test_portable_archive_has_both_platforms(which: str, request: pytest.Fixture
     assert imports <= WINDOWS_SYSTEM_DLLS, f"{identifier}: non-system imports {imports - WINDOWS_SYSTEM_DLLS}"
     export_table = pe.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]
     exports = set(re.findall(r"^\s*\[\s*\d+\] (\w+)$", export_table, re.MULTILINE))
-    assert len(exports) == FMI2_FUNCTION_COUNT and all(e.startswith("fmi2") for e in exports), exports
+    fmi2 = {e for e in exports if e.startswith("fmi2")}
+    fmi3 = {e for e in exports if e.startswith("fmi3")}
+    assert (len(fmi2), len(fmi3)) == (FMI2_FUNCTION_COUNT, FMI3_FUNCTION_COUNT) and exports == fmi2 | fmi3, exports
