@@ -5,8 +5,9 @@
 use crate::ffi::Handle;
 use crate::instance::{read_boolean, read_integer, read_real, Api, Instance, Pending, Span};
 use crate::model::{Model, StepOutcome};
+use crate::state_machine::allowed;
 use crate::types::Status;
-use crate::variables::{Access, Variable};
+use crate::variables::{Access, Variable, FMI3_TIME_VALUE_REFERENCE as TIME};
 
 /// The FMI 3.0 names.
 pub static FMI3: Api = Api {
@@ -164,8 +165,60 @@ impl<M: Model> Instance3<M> {
             .set_elements(function, ty.name(), vrs, resolve, n_values, value_at)
     }
 
+    /// The table's Float64 variables and the independent variable `time`
+    /// (the FMU time), which is no table row.
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get("fmi3GetFloat64", Type3::Float64, vrs, out, read_real)
+        const F: &str = "fmi3GetFloat64";
+        if !vrs.contains(&TIME) {
+            return self.get(F, Type3::Float64, vrs, out, read_real);
+        }
+        if !self.core.allowed(F, allowed::GET) {
+            return Status::Error;
+        }
+        // Count first (nothing is written on a refused call), then read each
+        // reference in turn; only `time` is not a table read.
+        let mut total = 0;
+        for &vr in vrs {
+            total += match vr {
+                TIME => 1,
+                _ => match self.index.lookup(Type3::Float64, vr) {
+                    Some(span) => span.len,
+                    None => {
+                        return self.core.fail(format_args!(
+                            "{F}: unknown value reference {vr} (no Float64 variable has it)"
+                        ))
+                    }
+                },
+            };
+        }
+        if total != out.len() {
+            return self.core.fail(format_args!(
+                "{F}: nValues = {} but the {} value references hold {total} values",
+                out.len(),
+                vrs.len()
+            ));
+        }
+        let mut position = 0;
+        for &vr in vrs {
+            if vr == TIME {
+                out[position] = self.core.time();
+                position += 1;
+                continue;
+            }
+            let len = self.index.lookup(Type3::Float64, vr).map_or(0, |s| s.len);
+            let status = self.get(
+                F,
+                Type3::Float64,
+                &[vr],
+                &mut out[position..position + len],
+                read_real,
+            );
+            if status != Status::Ok {
+                return status;
+            }
+            position += len;
+        }
+        Status::Ok
     }
 
     pub fn get_int32(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
@@ -185,8 +238,18 @@ impl<M: Model> Instance3<M> {
         })
     }
 
+    /// The independent variable `time` cannot be set (the FMU keeps its own clock).
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        self.set("fmi3SetFloat64", Type3::Float64, vrs, values.len(), |i| {
+        const F: &str = "fmi3SetFloat64";
+        if vrs.contains(&TIME) {
+            if !self.core.allowed(F, allowed::SET) {
+                return Status::Error;
+            }
+            return self.core.fail(format_args!(
+                "{F}: variable time (vr {TIME}) is the independent variable and cannot be set"
+            ));
+        }
+        self.set(F, Type3::Float64, vrs, values.len(), |i| {
             Pending::Real(values[i])
         })
     }
