@@ -3,7 +3,9 @@
 //! caller's buffers, read the failure message, close. Every entry point
 //! null-checks its pointers and catches panics.
 
-use crate::master::{Conversion, Master, ParameterGroup, Records, Roles, Run, Target, Value, BLOCKS};
+use crate::master::{
+    Conversion, Master, ParameterGroup, Records, Roles, Run, Target, Value, BLOCKS,
+};
 use crate::Fmu;
 use serde::Deserialize;
 use std::ffi::{c_char, c_int, CStr};
@@ -131,7 +133,11 @@ fn parse_parameters(json: &str) -> Result<Vec<ParameterGroup>, String> {
                             Some(i) => Value::Integer(i),
                             None => Value::Real(n.as_f64().ok_or("a number out of range")?),
                         },
-                        other => return Err(format!("parameter {name}: {other} is not a number or boolean")),
+                        other => {
+                            return Err(format!(
+                                "parameter {name}: {other} is not a number or boolean"
+                            ))
+                        }
                     };
                     Ok((name, value))
                 })
@@ -210,7 +216,11 @@ pub unsafe extern "C" fn cosim_engine_open(
 /// # Safety
 /// `engine` is NULL or live; `buffer` is NULL or holds `len` bytes.
 #[no_mangle]
-pub unsafe extern "C" fn cosim_engine_layout(engine: *mut Engine, buffer: *mut c_char, len: usize) -> usize {
+pub unsafe extern "C" fn cosim_engine_layout(
+    engine: *mut Engine,
+    buffer: *mut c_char,
+    len: usize,
+) -> usize {
     if engine.is_null() {
         return 0;
     }
@@ -279,14 +289,25 @@ unsafe fn run(engine: &mut Engine, args: &RunArgs) -> (c_int, RunOutcome) {
     };
     let rows = args.steps.saturating_add(1);
     // SAFETY (the slices below): the caller owns arrays of these lengths.
-    let series = |ptr: *const f64| (!ptr.is_null()).then(|| unsafe { std::slice::from_raw_parts(ptr, rows) });
-    let codes = |ptr: *const i32| (!ptr.is_null()).then(|| unsafe { std::slice::from_raw_parts(ptr, rows) });
-    let (Some(reference), Some(sea_state), Some(controller_sea_state)) =
-        (series(args.reference), codes(args.sea_state), codes(args.controller_sea_state))
-    else {
+    let series = |ptr: *const f64| {
+        (!ptr.is_null()).then(|| unsafe { std::slice::from_raw_parts(ptr, rows) })
+    };
+    let codes = |ptr: *const i32| {
+        (!ptr.is_null()).then(|| unsafe { std::slice::from_raw_parts(ptr, rows) })
+    };
+    let (Some(reference), Some(sea_state), Some(controller_sea_state)) = (
+        series(args.reference),
+        codes(args.sea_state),
+        codes(args.controller_sea_state),
+    ) else {
         return invalid(engine, "a per-step series is NULL".into());
     };
-    let widths: Vec<usize> = engine.master.layout().iter().map(|names| names.len() * rows).collect();
+    let widths: Vec<usize> = engine
+        .master
+        .layout()
+        .iter()
+        .map(|names| names.len() * rows)
+        .collect();
     for (i, &width) in widths.iter().enumerate() {
         if width > 0 && args.records[i].is_null() {
             return invalid(engine, format!("the {} record is NULL", BLOCKS[i]));
@@ -310,7 +331,9 @@ unsafe fn run(engine: &mut Engine, args: &RunArgs) -> (c_int, RunOutcome) {
         parameters: &parameters,
     };
     engine.master.measure = args.measure != 0;
-    engine.master.set_progress((!args.progress.is_null()).then_some(args.progress));
+    engine
+        .master
+        .set_progress((!args.progress.is_null()).then_some(args.progress));
     let result = engine.master.run(&spec, &mut records);
     engine.master.set_progress(None);
     match result {
@@ -346,7 +369,10 @@ unsafe fn run(engine: &mut Engine, args: &RunArgs) -> (c_int, RunOutcome) {
 /// # Safety
 /// `args.records[i]` is non-NULL wherever `widths[i] > 0` and holds that
 /// many `T`; the slices are used only during the run.
-unsafe fn record<'a, T>(args: &'a RunArgs, widths: &'a [usize]) -> impl Fn(usize) -> &'a mut [T] + 'a {
+unsafe fn record<'a, T>(
+    args: &'a RunArgs,
+    widths: &'a [usize],
+) -> impl Fn(usize) -> &'a mut [T] + 'a {
     move |i| {
         if widths[i] == 0 {
             &mut []
@@ -362,7 +388,11 @@ unsafe fn record<'a, T>(args: &'a RunArgs, widths: &'a [usize]) -> impl Fn(usize
 /// # Safety
 /// `engine` is NULL or live; `buffer` is NULL or holds `len` bytes.
 #[no_mangle]
-pub unsafe extern "C" fn cosim_engine_message(engine: *mut Engine, buffer: *mut c_char, len: usize) -> usize {
+pub unsafe extern "C" fn cosim_engine_message(
+    engine: *mut Engine,
+    buffer: *mut c_char,
+    len: usize,
+) -> usize {
     if engine.is_null() {
         return 0;
     }

@@ -9,8 +9,10 @@ use quick_xml::Reader;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VarType {
     Real,
-    /// Integer and Enumeration (both are read and written as `fmi2Integer`).
     Integer,
+    /// Read and written as `fmi2Integer`, but not an Integer output block's
+    /// member (as in the Python master, which groups outputs by declared type).
+    Enumeration,
     Boolean,
     String,
 }
@@ -20,6 +22,7 @@ impl VarType {
         match self {
             VarType::Real => "Real",
             VarType::Integer => "Integer",
+            VarType::Enumeration => "Enumeration",
             VarType::Boolean => "Boolean",
             VarType::String => "String",
         }
@@ -62,7 +65,8 @@ impl ModelDescription {
                     let name = e.name();
                     match name.as_ref() {
                         b"fmiModelDescription" => {
-                            description.fmi_version = attribute(&e, "fmiVersion")?.unwrap_or_default();
+                            description.fmi_version =
+                                attribute(&e, "fmiVersion")?.unwrap_or_default();
                             description.guid = attribute(&e, "guid")?.unwrap_or_default();
                             description.generation_tool =
                                 attribute(&e, "generationTool")?.unwrap_or_default();
@@ -72,13 +76,13 @@ impl ModelDescription {
                                 attribute(&e, "modelIdentifier")?.unwrap_or_default();
                         }
                         b"ScalarVariable" => {
-                            let name = attribute(&e, "name")?
-                                .ok_or("a ScalarVariable has no name")?;
+                            let name =
+                                attribute(&e, "name")?.ok_or("a ScalarVariable has no name")?;
                             let vr = attribute(&e, "valueReference")?
                                 .ok_or_else(|| format!("{name} has no valueReference"))?;
-                            let vr = vr
-                                .parse::<u32>()
-                                .map_err(|_| format!("{name}: valueReference {vr:?} is not a u32"))?;
+                            let vr = vr.parse::<u32>().map_err(|_| {
+                                format!("{name}: valueReference {vr:?} is not a u32")
+                            })?;
                             let causality =
                                 attribute(&e, "causality")?.unwrap_or_else(|| "local".into());
                             pending = Some((name, vr, causality));
@@ -89,6 +93,7 @@ impl ModelDescription {
                                     "Real" => VarType::Real,
                                     "Boolean" => VarType::Boolean,
                                     "String" => VarType::String,
+                                    "Enumeration" => VarType::Enumeration,
                                     _ => VarType::Integer,
                                 };
                                 description.variables.push(ScalarVariable {
@@ -168,10 +173,18 @@ mod tests {
         assert_eq!(d.guid, "{1}");
         assert_eq!(d.generation_tool, "T & U");
         assert_eq!(d.co_simulation_identifier, "M");
-        let kinds: Vec<_> = d.variables.iter().map(|v| (v.name.as_str(), v.value_reference, v.var_type)).collect();
+        let kinds: Vec<_> = d
+            .variables
+            .iter()
+            .map(|v| (v.name.as_str(), v.value_reference, v.var_type))
+            .collect();
         assert_eq!(
             kinds,
-            [("x", 3, VarType::Real), ("mode", 7, VarType::Integer), ("on", 3, VarType::Boolean)]
+            [
+                ("x", 3, VarType::Real),
+                ("mode", 7, VarType::Integer),
+                ("on", 3, VarType::Boolean)
+            ]
         );
         assert_eq!(d.names("output", VarType::Real), ["x"]);
         assert_eq!(d.variable("on").unwrap().causality, "input");
@@ -180,6 +193,8 @@ mod tests {
     #[test]
     fn a_variable_without_a_reference_is_an_error() {
         let xml = XML.replace(r#" valueReference="7""#, "");
-        assert!(ModelDescription::parse(&xml).unwrap_err().contains("mode has no valueReference"));
+        assert!(ModelDescription::parse(&xml)
+            .unwrap_err()
+            .contains("mode has no valueReference"));
     }
 }

@@ -48,7 +48,10 @@ impl Fmu {
             ));
         }
         if id.is_empty() {
-            return Err(format!("{}: the FMU does not support co-simulation", directory.display()));
+            return Err(format!(
+                "{}: the FMU does not support co-simulation",
+                directory.display()
+            ));
         }
         if description.generation_tool.starts_with("PythonFMU") {
             return Err(format!(
@@ -59,7 +62,10 @@ impl Fmu {
             ));
         }
         let (folder, suffix) = PLATFORM;
-        let binary = directory.join("binaries").join(folder).join(format!("{id}.{suffix}"));
+        let binary = directory
+            .join("binaries")
+            .join(folder)
+            .join(format!("{id}.{suffix}"));
         let library = Library::load(&binary)?;
         let records: Box<Records> = Box::default();
         let callbacks = Box::new(recording_callbacks(&records));
@@ -84,7 +90,10 @@ impl Fmu {
         };
         if component.is_null() {
             let log = lines(&records.lock().unwrap_or_else(|e| e.into_inner()));
-            return Err(format!("{id}: fmi2Instantiate returned NULL{}", log_suffix(&log)));
+            return Err(format!(
+                "{id}: fmi2Instantiate returned NULL{}",
+                log_suffix(&log)
+            ));
         }
         Ok(Fmu {
             description,
@@ -175,7 +184,11 @@ pub fn status_name(status: c_int) -> String {
 fn file_uri(path: &Path) -> String {
     let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
     let text = absolute.to_string_lossy().replace('\\', "/");
-    let mut uri = String::from(if text.starts_with('/') { "file://" } else { "file:///" });
+    let mut uri = String::from(if text.starts_with('/') {
+        "file://"
+    } else {
+        "file:///"
+    });
     for byte in text.bytes() {
         if byte.is_ascii_alphanumeric() || b"/-._~:".contains(&byte) {
             uri.push(byte as char);
@@ -192,7 +205,10 @@ mod tests {
 
     #[test]
     fn file_uris_encode_what_a_path_may_not_hold() {
-        assert_eq!(file_uri(Path::new("/tmp/a b/r%s")), "file:///tmp/a%20b/r%25s");
+        assert_eq!(
+            file_uri(Path::new("/tmp/a b/r%s")),
+            "file:///tmp/a%20b/r%25s"
+        );
     }
 
     #[test]

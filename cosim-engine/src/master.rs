@@ -160,9 +160,10 @@ impl<T: Copy + Default> Block<T> {
     fn resolve(fmu: &Fmu, names: Vec<String>, var_type: VarType) -> Result<Block<T>, String> {
         let mut value_references = Vec::with_capacity(names.len());
         for name in &names {
-            let v = fmu.description.variable(name).ok_or_else(|| {
-                format!("{} has no variable {name:?}", fmu.model_identifier())
-            })?;
+            let v = fmu
+                .description
+                .variable(name)
+                .ok_or_else(|| format!("{} has no variable {name:?}", fmu.model_identifier()))?;
             if v.var_type != var_type {
                 return Err(format!(
                     "{}.{name} is a {}, not a {}",
@@ -182,7 +183,10 @@ impl<T: Copy + Default> Block<T> {
     }
 
     fn index(&self, name: &str) -> usize {
-        self.names.iter().position(|n| n == name).expect("resolved above")
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .expect("resolved above")
     }
 }
 
@@ -253,13 +257,25 @@ impl Master {
     pub fn new(plant: Fmu, controller: Fmu, roles: &Roles) -> Result<Master, String> {
         let outputs = |fmu: &Fmu, t| fmu.description.names("output", t);
         let p_out_real = Block::resolve(&plant, outputs(&plant, VarType::Real), VarType::Real)?;
-        let p_out_int = Block::resolve(&plant, outputs(&plant, VarType::Integer), VarType::Integer)?;
-        let p_out_bool = Block::resolve(&plant, outputs(&plant, VarType::Boolean), VarType::Boolean)?;
-        let c_out_real = Block::resolve(&controller, outputs(&controller, VarType::Real), VarType::Real)?;
-        let c_out_int =
-            Block::resolve(&controller, outputs(&controller, VarType::Integer), VarType::Integer)?;
-        let c_out_bool =
-            Block::resolve(&controller, outputs(&controller, VarType::Boolean), VarType::Boolean)?;
+        let p_out_int =
+            Block::resolve(&plant, outputs(&plant, VarType::Integer), VarType::Integer)?;
+        let p_out_bool =
+            Block::resolve(&plant, outputs(&plant, VarType::Boolean), VarType::Boolean)?;
+        let c_out_real = Block::resolve(
+            &controller,
+            outputs(&controller, VarType::Real),
+            VarType::Real,
+        )?;
+        let c_out_int = Block::resolve(
+            &controller,
+            outputs(&controller, VarType::Integer),
+            VarType::Integer,
+        )?;
+        let c_out_bool = Block::resolve(
+            &controller,
+            outputs(&controller, VarType::Boolean),
+            VarType::Boolean,
+        )?;
         let p_in_real = Block::resolve(&plant, vec![roles.rudder_command.clone()], VarType::Real)?;
         let p_in_int = Block::resolve(
             &plant,
@@ -268,7 +284,10 @@ impl Master {
         )?;
         let c_in_real = Block::resolve(
             &controller,
-            vec![CONTROLLER_REFERENCE_INPUT.into(), CONTROLLER_HEADING_INPUT.into()],
+            vec![
+                CONTROLLER_REFERENCE_INPUT.into(),
+                CONTROLLER_HEADING_INPUT.into(),
+            ],
             VarType::Real,
         )?;
         let c_in_int = Block::resolve(
@@ -278,10 +297,17 @@ impl Master {
         )?;
         for (fmu, block, name) in [
             (&plant, &p_out_real, &roles.heading_measured),
-            (&controller, &c_out_real, &CONTROLLER_RUDDER_OUTPUT.to_string()),
+            (
+                &controller,
+                &c_out_real,
+                &CONTROLLER_RUDDER_OUTPUT.to_string(),
+            ),
         ] {
             if !block.names.contains(name) {
-                return Err(format!("{}.{name} is not a Real output", fmu.model_identifier()));
+                return Err(format!(
+                    "{}.{name} is not a Real output",
+                    fmu.model_identifier()
+                ));
             }
         }
         let i_measured = p_out_real.index(&roles.heading_measured);
@@ -333,7 +359,11 @@ impl Master {
     }
 
     /// Co-simulate `run`, writing its samples into `records`.
-    pub fn run(&mut self, run: &Run<'_>, records: &mut Records<'_>) -> Result<RunStats, RunFailure> {
+    pub fn run(
+        &mut self,
+        run: &Run<'_>,
+        records: &mut Records<'_>,
+    ) -> Result<RunStats, RunFailure> {
         self.check_run(run, records)?;
         self.stats = RunStats::default();
         let result = self.run_checked(run, records);
@@ -364,7 +394,9 @@ impl Master {
             ("controller_sea_state", run.controller_sea_state.len()),
         ] {
             if len != rows {
-                return Err(invalid(format!("the {name} series has {len} values, not {rows}")));
+                return Err(invalid(format!(
+                    "the {name} series has {len} values, not {rows}"
+                )));
             }
         }
         let layout = self.layout();
@@ -373,7 +405,11 @@ impl Master {
         let lens = real_blocks
             .iter()
             .zip(records.real.iter().map(|r| r.len()))
-            .chain(int_blocks.iter().zip(records.integer.iter().map(|r| r.len())));
+            .chain(
+                int_blocks
+                    .iter()
+                    .zip(records.integer.iter().map(|r| r.len())),
+            );
         for (&block, len) in lens {
             let wanted = rows * layout[block].len();
             if len != wanted {
@@ -383,7 +419,7 @@ impl Master {
                 )));
             }
         }
-        if !(run.step_size > 0.0) || !run.start_time.is_finite() {
+        if run.step_size.is_nan() || run.step_size <= 0.0 || !run.start_time.is_finite() {
             return Err(invalid(format!(
                 "step size {} and start time {} must be positive and finite",
                 run.step_size, run.start_time
@@ -404,7 +440,13 @@ impl Master {
                     unsafe { (f.api().reset)(f.component()) }
                 });
                 if status > WARNING {
-                    return Err(self.failure(Phase::SettingUpExperiment, 0, t0, "fmi2Reset", status));
+                    return Err(self.failure(
+                        Phase::SettingUpExperiment,
+                        0,
+                        t0,
+                        "fmi2Reset",
+                        status,
+                    ));
                 }
             }
         }
@@ -414,12 +456,16 @@ impl Master {
             let status = self.timed(|m| {
                 let f = m.fmu(target);
                 // SAFETY: a live component of this FMU's library.
-                unsafe {
-                    (f.api().setup_experiment)(f.component(), 0, 0.0, t0, 1, run.stop_time)
-                }
+                unsafe { (f.api().setup_experiment)(f.component(), 0, 0.0, t0, 1, run.stop_time) }
             });
             if status > WARNING {
-                return Err(self.failure(Phase::SettingUpExperiment, 0, t0, "fmi2SetupExperiment", status));
+                return Err(self.failure(
+                    Phase::SettingUpExperiment,
+                    0,
+                    t0,
+                    "fmi2SetupExperiment",
+                    status,
+                ));
             }
             let status = self.timed(|m| {
                 let f = m.fmu(target);
@@ -439,9 +485,11 @@ impl Master {
         }
         // After fmi2Reset the Integer inputs hold their start values again.
         self.int_inputs_set = false;
-        if let Err((phase, function, status)) =
-            self.exchange(run.reference[0], run.sea_state[0], run.controller_sea_state[0])
-        {
+        if let Err((phase, function, status)) = self.exchange(
+            run.reference[0],
+            run.sea_state[0],
+            run.controller_sea_state[0],
+        ) {
             let mut failure = self.failure(Phase::InitializationExchange, 0, t0, function, status);
             failure.message = format!("{}: {}", phase.name(), failure.message);
             return Err(failure);
@@ -464,9 +512,11 @@ impl Master {
         }
         for k in 0..=n {
             let t = t0 + k as f64 * h;
-            if let Err((phase, function, status)) =
-                self.exchange(run.reference[k], run.sea_state[k], run.controller_sea_state[k])
-            {
+            if let Err((phase, function, status)) = self.exchange(
+                run.reference[k],
+                run.sea_state[k],
+                run.controller_sea_state[k],
+            ) {
                 return Err(self.failure(phase, k, t, function, status));
             }
             self.record(k, records);
@@ -563,21 +613,31 @@ impl Master {
                         match var_type {
                             VarType::Real => {
                                 let v = &values.reals;
-                                ("fmi2SetReal", (api.set_real)(c, vrs.as_ptr(), vrs.len(), v.as_ptr()))
+                                (
+                                    "fmi2SetReal",
+                                    (api.set_real)(c, vrs.as_ptr(), vrs.len(), v.as_ptr()),
+                                )
                             }
                             VarType::Integer => {
                                 let v = &values.integers;
-                                ("fmi2SetInteger", (api.set_integer)(c, vrs.as_ptr(), vrs.len(), v.as_ptr()))
+                                (
+                                    "fmi2SetInteger",
+                                    (api.set_integer)(c, vrs.as_ptr(), vrs.len(), v.as_ptr()),
+                                )
                             }
                             _ => {
                                 let v = &values.booleans;
-                                ("fmi2SetBoolean", (api.set_boolean)(c, vrs.as_ptr(), vrs.len(), v.as_ptr()))
+                                (
+                                    "fmi2SetBoolean",
+                                    (api.set_boolean)(c, vrs.as_ptr(), vrs.len(), v.as_ptr()),
+                                )
                             }
                         }
                     }
                 });
                 if status > WARNING {
-                    let mut failure = self.failure(Phase::SettingParameters, 0, t0, function, status);
+                    let mut failure =
+                        self.failure(Phase::SettingParameters, 0, t0, function, status);
                     failure.message = format!(
                         "setting the {} parameters failed: {}",
                         self.fmu(group.target).model_identifier(),
@@ -600,21 +660,26 @@ impl Master {
             time: t0,
             function: "",
             status: -1,
-            message: format!("setting the {} parameters failed: {message}", fmu.model_identifier()),
+            message: format!(
+                "setting the {} parameters failed: {message}",
+                fmu.model_identifier()
+            ),
         };
         let mut out = TypedValues::default();
         for (name, value) in &group.values {
-            let v = fmu
-                .description
-                .variable(name)
-                .ok_or_else(|| invalid(format!("{} has no variable {name:?}", fmu.model_identifier())))?;
+            let v = fmu.description.variable(name).ok_or_else(|| {
+                invalid(format!(
+                    "{} has no variable {name:?}",
+                    fmu.model_identifier()
+                ))
+            })?;
             match v.var_type {
                 VarType::Real => out.reals.push(match *value {
                     Value::Real(x) => x,
                     Value::Integer(i) => i as f64,
                     Value::Boolean(b) => f64::from(u8::from(b)),
                 }),
-                VarType::Integer => {
+                VarType::Integer | VarType::Enumeration => {
                     let i = match *value {
                         Value::Real(x) if x.fract() != 0.0 || !x.is_finite() => {
                             return Err(invalid(format!("{name} is an Integer, got {x}")))
@@ -623,10 +688,10 @@ impl Master {
                         Value::Integer(i) => i,
                         Value::Boolean(b) => i64::from(b),
                     };
-                    out.integers.push(
-                        i32::try_from(i)
-                            .map_err(|_| invalid(format!("{name} is a 32-bit Integer, got {i}")))?,
-                    );
+                    out.integers
+                        .push(i32::try_from(i).map_err(|_| {
+                            invalid(format!("{name} is a 32-bit Integer, got {i}"))
+                        })?);
                 }
                 VarType::Boolean => out.booleans.push(c_int::from(match *value {
                     Value::Real(x) => x != 0.0,
@@ -639,9 +704,14 @@ impl Master {
                     )))
                 }
             }
-            match out.order.iter_mut().find(|(t, _)| *t == v.var_type) {
+            // Enumerations go with the Integers (one fmi2SetInteger call).
+            let kind = match v.var_type {
+                VarType::Enumeration => VarType::Integer,
+                other => other,
+            };
+            match out.order.iter_mut().find(|(t, _)| *t == kind) {
                 Some((_, vrs)) => vrs.push(v.value_reference),
-                None => out.order.push((v.var_type, vec![v.value_reference])),
+                None => out.order.push((kind, vec![v.value_reference])),
             }
         }
         Ok(out)
@@ -678,14 +748,25 @@ impl Master {
             }
         };
         if !heading.is_finite() {
-            return fail(Phase::SettingControllerInputs, "the plant's measured heading is not finite", -1);
+            return fail(
+                Phase::SettingControllerInputs,
+                "the plant's measured heading is not finite",
+                -1,
+            );
         }
         self.c_in_real.values[0] = reference;
         self.c_in_real.values[1] = heading;
         let status = self.timed(|m| {
             let (f, b) = (&m.controller, &m.c_in_real);
             // SAFETY: arrays of equal length owned by the master.
-            unsafe { (f.api().set_real)(f.component(), b.value_references.as_ptr(), b.values.len(), b.values.as_ptr()) }
+            unsafe {
+                (f.api().set_real)(
+                    f.component(),
+                    b.value_references.as_ptr(),
+                    b.values.len(),
+                    b.values.as_ptr(),
+                )
+            }
         });
         if status > WARNING {
             return fail(Phase::SettingControllerInputs, "fmi2SetReal", status);
@@ -698,7 +779,12 @@ impl Master {
                 let (f, b) = (&m.controller, &m.c_in_int);
                 // SAFETY: as above.
                 unsafe {
-                    (f.api().set_integer)(f.component(), b.value_references.as_ptr(), b.values.len(), b.values.as_ptr())
+                    (f.api().set_integer)(
+                        f.component(),
+                        b.value_references.as_ptr(),
+                        b.values.len(),
+                        b.values.as_ptr(),
+                    )
                 }
             });
             if status > WARNING {
@@ -716,13 +802,24 @@ impl Master {
             Some(c) => command * c.rudder_scale + c.rudder_offset,
         };
         if !rudder.is_finite() {
-            return fail(Phase::SettingPlantInputs, "the controller's rudder command is not finite", -1);
+            return fail(
+                Phase::SettingPlantInputs,
+                "the controller's rudder command is not finite",
+                -1,
+            );
         }
         self.p_in_real.values[0] = rudder;
         let status = self.timed(|m| {
             let (f, b) = (&m.plant, &m.p_in_real);
             // SAFETY: as above.
-            unsafe { (f.api().set_real)(f.component(), b.value_references.as_ptr(), b.values.len(), b.values.as_ptr()) }
+            unsafe {
+                (f.api().set_real)(
+                    f.component(),
+                    b.value_references.as_ptr(),
+                    b.values.len(),
+                    b.values.as_ptr(),
+                )
+            }
         });
         if status > WARNING {
             return fail(Phase::SettingPlantInputs, "fmi2SetReal", status);
@@ -735,7 +832,12 @@ impl Master {
                 let (f, b) = (&m.plant, &m.p_in_int);
                 // SAFETY: as above.
                 unsafe {
-                    (f.api().set_integer)(f.component(), b.value_references.as_ptr(), b.values.len(), b.values.as_ptr())
+                    (f.api().set_integer)(
+                        f.component(),
+                        b.value_references.as_ptr(),
+                        b.values.len(),
+                        b.values.as_ptr(),
+                    )
                 }
             });
             if status > WARNING {
@@ -750,7 +852,12 @@ impl Master {
     #[inline]
     fn get_outputs(&mut self, target: Target) -> Result<(), (&'static str, c_int)> {
         let (fmu, real, int, boolean) = match target {
-            Target::Plant => (&self.plant, &mut self.p_out_real, &mut self.p_out_int, &mut self.p_out_bool),
+            Target::Plant => (
+                &self.plant,
+                &mut self.p_out_real,
+                &mut self.p_out_int,
+                &mut self.p_out_bool,
+            ),
             Target::Controller => (
                 &self.controller,
                 &mut self.c_out_real,
@@ -775,7 +882,12 @@ impl Master {
         // SAFETY (all three): arrays of equal length owned by the master.
         if !real.values.is_empty() {
             let status = call(&mut || unsafe {
-                (api.get_real)(c, real.value_references.as_ptr(), real.values.len(), real.values.as_mut_ptr())
+                (api.get_real)(
+                    c,
+                    real.value_references.as_ptr(),
+                    real.values.len(),
+                    real.values.as_mut_ptr(),
+                )
             });
             if status > WARNING {
                 return Err(("fmi2GetReal", status));
@@ -783,7 +895,12 @@ impl Master {
         }
         if !int.values.is_empty() {
             let status = call(&mut || unsafe {
-                (api.get_integer)(c, int.value_references.as_ptr(), int.values.len(), int.values.as_mut_ptr())
+                (api.get_integer)(
+                    c,
+                    int.value_references.as_ptr(),
+                    int.values.len(),
+                    int.values.as_mut_ptr(),
+                )
             });
             if status > WARNING {
                 return Err(("fmi2GetInteger", status));
@@ -791,7 +908,12 @@ impl Master {
         }
         if !boolean.values.is_empty() {
             let status = call(&mut || unsafe {
-                (api.get_boolean)(c, boolean.value_references.as_ptr(), boolean.values.len(), boolean.values.as_mut_ptr())
+                (api.get_boolean)(
+                    c,
+                    boolean.value_references.as_ptr(),
+                    boolean.values.len(),
+                    boolean.values.as_mut_ptr(),
+                )
             });
             if status > WARNING {
                 return Err(("fmi2GetBoolean", status));

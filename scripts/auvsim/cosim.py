@@ -136,7 +136,21 @@ REQUIRE_COMPILED_LOOP_ENV: str = "AUV_REQUIRE_COMPILED_LOOP"
 
 
 class CoSimulationError(RuntimeError):
-    """An FMI call failed during a run; the message says which and when."""
+    """An FMI call failed during a run; the message says which and when.
+
+    Attributes:
+        time: the communication time it failed at (None: before the loop or unknown).
+        step: the communication step ``k`` (None: unknown).
+    """
+
+    def __init__(self, message: str, time: float | None = None, step: int | None = None) -> None:
+        super().__init__(message)
+        self.time = time
+        self.step = step
+
+    def __reduce__(self) -> tuple[object, ...]:
+        # Keep time and step when a campaign's worker sends the error back.
+        return (type(self), (str(self), self.time, self.step))
 
 
 # ------------------------------------------------------------ compiled loop
@@ -455,6 +469,90 @@ class CoSimResult:
         return out
 
 
+@dataclass(frozen=True)
+class RunSeries:
+    """The per-step inputs of a run, one value per communication point."""
+
+    steps: int
+    times: np.ndarray
+    reference: np.ndarray
+    sea_state: np.ndarray
+    controller_sea_state: np.ndarray
+
+
+def run_series(experiment: Experiment) -> RunSeries:
+    """The communication points and the reference and sea-state codes at each."""
+    times = experiment.times()
+    sea_state = sea_state_series(experiment.sea_state, times)
+    if not experiment.controller_knows_sea_state:
+        controller_sea_state = np.full_like(sea_state, SEA_STATE_UNKNOWN)
+    elif experiment.controller_sea_state is not None:
+        controller_sea_state = sea_state_series(experiment.controller_sea_state, times)
+    else:
+        controller_sea_state = sea_state
+    return RunSeries(
+        experiment.n_steps(), times, reference_series(experiment.reference, times), sea_state, controller_sea_state
+    )
+
+
+def parameter_groups(
+    experiment: Experiment, cmap: ConnectionMap, plant_variables: Mapping[str, object]
+) -> list[tuple[str, Mapping[str, ScalarValue]]]:
+    """The parameter groups of a run in the order they are set, each with
+    ``"plant"`` or ``"controller"``: the map's fixed parameters, the
+    parameters applied only if the plant declares them, the plant's, the
+    controller's (plant names translated by the connection map)."""
+    return [
+        ("plant", cmap.fixed_parameters),
+        ("plant", cmap.translate_parameters(experiment.plant_parameters_if_declared, declared=plant_variables)),
+        ("plant", cmap.translate_parameters(experiment.plant_parameters)),
+        ("controller", experiment.controller_parameters),
+    ]
+
+
+def assemble_result(
+    blocks: list[tuple[str, str, tuple[str, ...], np.ndarray]],
+    times: np.ndarray,
+    step_size: float,
+    cmap: ConnectionMap,
+) -> CoSimResult:
+    """The result of a run from its recorded blocks ``(prefix, FMI type,
+    names, (n + 1) x len record)``: one column per name (Booleans as bool),
+    the recorded headings checked against the map's convention, and the
+    canonical role columns of a swapped plant."""
+    columns: dict[str, np.ndarray] = {}
+    for prefix, type_name, names, data in blocks:
+        for j, name in enumerate(names):
+            column = data[:, j]
+            columns[prefix + name] = column.astype(bool) if type_name == "Boolean" else column
+    cmap.check_headings(columns, times, PLANT_PREFIX)
+    if not cmap.is_identity:
+        columns = _add_canonical_columns(columns, cmap)
+    return CoSimResult(time=times, columns=columns, step_size=step_size, connection_map=cmap)
+
+
+def _add_canonical_columns(columns: dict[str, np.ndarray], cmap: ConnectionMap) -> dict[str, np.ndarray]:
+    """Add ``plant.<role>`` in canonical units for every mapped role (after the run, vectorized)."""
+    signals = [cmap.rudder, *cmap.outputs.values()]
+    if cmap.sea_state is not None:
+        signals.append(cmap.sea_state)
+    canonical: dict[str, np.ndarray] = {}
+    for signal in signals:
+        raw = columns[PLANT_PREFIX + signal.variable]
+        value = signal.to_canonical(raw)
+        if signal.convention is not None:
+            value = wrap_to_2pi(np.asarray(value, dtype=np.float64))
+        canonical[PLANT_PREFIX + signal.role] = value
+    out: dict[str, np.ndarray] = {}
+    for name, column in columns.items():
+        if name in canonical and not np.array_equal(canonical[name], column):
+            # A vendor variable named like a role but holding other values.
+            name = PLANT_PREFIX + "raw." + name[len(PLANT_PREFIX) :]
+        out[name] = column
+    out.update(canonical)
+    return out
+
+
 class ClosedLoop:
     """The plant and controller FMUs loaded, instantiated and wired.
 
@@ -584,18 +682,9 @@ class ClosedLoop:
         if self.runs > 0:
             self.reset()
         self.runs += 1
-        n = experiment.n_steps()
-        h = experiment.step_size
-        t0 = experiment.start_time
-        times = experiment.times()
-        reference = reference_series(experiment.reference, times)
-        sea_state = sea_state_series(experiment.sea_state, times)
-        if not experiment.controller_knows_sea_state:
-            controller_sea_state = np.full_like(sea_state, SEA_STATE_UNKNOWN)
-        elif experiment.controller_sea_state is not None:
-            controller_sea_state = sea_state_series(experiment.controller_sea_state, times)
-        else:
-            controller_sea_state = sea_state
+        series = run_series(experiment)
+        n, h, t0 = series.steps, experiment.step_size, experiment.start_time
+        reference, sea_state, controller_sea_state = series.reference, series.sea_state, series.controller_sea_state
         records = [np.empty((n + 1, b.size), dtype=b.dtype) for _, b in self._recorded]
         try:
             self._initialize(experiment, reference[0], int(sea_state[0]), int(controller_sea_state[0]))
@@ -612,37 +701,8 @@ class ClosedLoop:
                         slave.terminate()
                     except FMICallException:
                         pass
-        columns: dict[str, np.ndarray] = {}
-        for (prefix, block), data in zip(self._recorded, records):
-            for j, name in enumerate(block.names):
-                column = data[:, j]
-                columns[prefix + name] = column.astype(bool) if block.type_name == "Boolean" else column
-        self.connection_map.check_headings(columns, times, PLANT_PREFIX)
-        if not self.connection_map.is_identity:
-            columns = self._add_canonical_columns(columns)
-        return CoSimResult(time=times, columns=columns, step_size=h, connection_map=self.connection_map)
-
-    def _add_canonical_columns(self, columns: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """Add ``plant.<role>`` in canonical units for every mapped role (after the run, vectorized)."""
-        cmap = self.connection_map
-        signals = [cmap.rudder, *cmap.outputs.values()]
-        if cmap.sea_state is not None:
-            signals.append(cmap.sea_state)
-        canonical: dict[str, np.ndarray] = {}
-        for signal in signals:
-            raw = columns[PLANT_PREFIX + signal.variable]
-            value = signal.to_canonical(raw)
-            if signal.convention is not None:
-                value = wrap_to_2pi(np.asarray(value, dtype=np.float64))
-            canonical[PLANT_PREFIX + signal.role] = value
-        out: dict[str, np.ndarray] = {}
-        for name, column in columns.items():
-            if name in canonical and not np.array_equal(canonical[name], column):
-                # A vendor variable named like a role but holding other values.
-                name = PLANT_PREFIX + "raw." + name[len(PLANT_PREFIX) :]
-            out[name] = column
-        out.update(canonical)
-        return out
+        blocks = [(prefix, b.type_name, b.names, data) for (prefix, b), data in zip(self._recorded, records)]
+        return assemble_result(blocks, series.times, h, self.connection_map)
 
     def _initialize(
         self, experiment: Experiment, reference0: float, sea_state0: int, controller_sea_state0: int
@@ -650,13 +710,9 @@ class ClosedLoop:
         """Parameters, setupExperiment, initialization exchange, exitInitializationMode."""
         p, c = self.plant, self.controller
         cmap = self.connection_map
-        settings = [
-            (p, cmap.fixed_parameters),
-            (p, cmap.translate_parameters(experiment.plant_parameters_if_declared, declared=p.variables)),
-            (p, cmap.translate_parameters(experiment.plant_parameters)),
-            (c, experiment.controller_parameters),
-        ]
-        for slave, values in settings:
+        slaves = {"plant": p, "controller": c}
+        for target, values in parameter_groups(experiment, cmap, p.variables):
+            slave = slaves[target]
             try:
                 slave.set_values(values)
             except FMICallException as exc:

@@ -19,6 +19,9 @@ BUILD_COMMAND: str = "cargo run --release -p fmu-build"
 #: The command that builds the compiled co-simulation loop (:func:`cosim_loop_library_path`).
 COSIM_LOOP_BUILD_COMMAND: str = "cargo build --release -p cosim-loop"
 
+#: The command that builds the co-simulation engine (:func:`engine_library_path`).
+ENGINE_BUILD_COMMAND: str = "cargo build --release -p cosim-engine"
+
 #: modelIdentifier (and file stem) of the plant FMU.
 PLANT_MODEL_IDENTIFIER: str = "AuvHeadingPlant"
 
@@ -73,6 +76,18 @@ def cosim_loop_library_path() -> Path:
         name = "libcosim_loop.dylib"
     else:
         name = "libcosim_loop.so"
+    return cargo_target_dir() / "release" / name
+
+
+def engine_library_path() -> Path:
+    """Return the path of the co-simulation engine built by
+    :data:`ENGINE_BUILD_COMMAND` (``target/release/libcosim_engine.so`` on Linux)."""
+    if sys.platform == "win32":
+        name = "cosim_engine.dll"
+    elif sys.platform == "darwin":
+        name = "libcosim_engine.dylib"
+    else:
+        name = "libcosim_engine.so"
     return cargo_target_dir() / "release" / name
 
 
