@@ -49,6 +49,9 @@ struct Config {
     plant: FmuConfig,
     controller: FmuConfig,
     roles: RolesConfig,
+    /// Append every log line of both FMUs to this file as it arrives.
+    #[serde(default)]
+    log_file: Option<PathBuf>,
 }
 
 impl Engine {
@@ -56,7 +59,9 @@ impl Engine {
     pub fn open(config: &str) -> Result<Engine, String> {
         let config: Config =
             serde_json::from_str(config).map_err(|e| format!("engine configuration: {e}"))?;
-        let open = |c: &FmuConfig| Fmu::open(&c.directory, &c.instance_name, c.logging_on);
+        let log_file = config.log_file.as_deref();
+        let open =
+            |c: &FmuConfig| Fmu::open(&c.directory, &c.instance_name, c.logging_on, log_file);
         let plant = open(&config.plant)?;
         let controller = open(&config.controller)?;
         let roles = Roles {

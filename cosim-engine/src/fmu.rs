@@ -1,12 +1,15 @@
 //! One FMI 2.0 co-simulation FMU, extracted on disk, loaded through its C
 //! symbols ([`fmi2_loader`]) and instantiated with a logger that keeps every
-//! line (a failed run reports them).
+//! line (a failed run reports them) and, if asked, appends it to a file as
+//! it arrives (a run that crashes the process leaves its lines there).
 
 use crate::description::ModelDescription;
 use fmi2::types::{CallbackFunctions, Component};
-use fmi2_loader::{recording_callbacks, Api, Library, LogRecord, Records};
-use std::ffi::{c_int, CString};
+use fmi2_loader::{Api, Library};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// `fmi2Warning`: statuses above it fail a run (as FMPy's wrapper checks them).
 pub const WARNING: c_int = 1;
@@ -27,14 +30,81 @@ pub struct Fmu {
     pub instance_name: String,
     component: Component,
     initialized: bool,
-    records: Box<Records>,
+    sink: Box<LogSink>,
     _callbacks: Box<CallbackFunctions>,
     library: Library,
 }
 
+/// Where the FMU's log lines go: kept for the failure message, and written
+/// to `file` at once.
+#[derive(Default)]
+struct LogSink {
+    lines: Mutex<Vec<String>>,
+    file: Option<Mutex<std::fs::File>>,
+}
+
+/// The importer-side logger. FMI 2.0 declares it variadic; a function with
+/// the same leading parameters is what C and Python importers pass (the
+/// messages are pre-formatted by our FMUs; `%%` is shown as `%`).
+unsafe extern "C" fn log_line(
+    environment: *mut c_void,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let text = |p: *const c_char| {
+        if p.is_null() {
+            String::from("<NULL>")
+        } else {
+            // SAFETY: the FMU passes NUL-terminated strings.
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        }
+    };
+    // SAFETY: `environment` is the LogSink box owned by the Fmu.
+    let sink = unsafe { &*(environment as *const LogSink) };
+    let line = format!(
+        "[{}] {} {}: {}",
+        status_name(status),
+        text(instance),
+        text(category),
+        text(message).replace("%%", "%")
+    );
+    // Never panic here: this runs inside the FMU's call (extern "C").
+    if let Some(file) = &sink.file {
+        let mut file = file.lock().unwrap_or_else(|e| e.into_inner());
+        let _ = writeln!(file, "{line}");
+    }
+    sink.lines
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(line);
+}
+
+fn callbacks(sink: &LogSink) -> CallbackFunctions {
+    type Plain =
+        unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
+    type Variadic =
+        unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+    CallbackFunctions {
+        // SAFETY: see `log_line`: same leading parameters, no varargs read.
+        logger: Some(unsafe { std::mem::transmute::<Plain, Variadic>(log_line) }),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: sink as *const LogSink as *mut c_void,
+    }
+}
+
 impl Fmu {
-    /// Read `directory/modelDescription.xml`, load the binary and instantiate it.
-    pub fn open(directory: &Path, instance_name: &str, logging_on: bool) -> Result<Fmu, String> {
+    /// Read `directory/modelDescription.xml`, load the binary and instantiate
+    /// it; `log_file`: also append every log line there.
+    pub fn open(
+        directory: &Path,
+        instance_name: &str,
+        logging_on: bool,
+        log_file: Option<&Path>,
+    ) -> Result<Fmu, String> {
         let xml_path = directory.join("modelDescription.xml");
         let xml = std::fs::read_to_string(&xml_path)
             .map_err(|e| format!("{}: {e}", xml_path.display()))?;
@@ -67,8 +137,21 @@ impl Fmu {
             .join(folder)
             .join(format!("{id}.{suffix}"));
         let library = Library::load(&binary)?;
-        let records: Box<Records> = Box::default();
-        let callbacks = Box::new(recording_callbacks(&records));
+        let file = match log_file {
+            Some(path) => Some(Mutex::new(
+                std::fs::OpenOptions::new()
+                    .create(true)
+                    .append(true)
+                    .open(path)
+                    .map_err(|e| format!("{}: {e}", path.display()))?,
+            )),
+            None => None,
+        };
+        let sink = Box::new(LogSink {
+            lines: Mutex::default(),
+            file,
+        });
+        let callbacks = Box::new(callbacks(&sink));
         let text = |what: &str, s: &str| {
             CString::new(s).map_err(|_| format!("{id}: the {what} contains a NUL byte"))
         };
@@ -89,7 +172,7 @@ impl Fmu {
             )
         };
         if component.is_null() {
-            let log = lines(&records.lock().unwrap_or_else(|e| e.into_inner()));
+            let log = sink.lines.lock().unwrap_or_else(|e| e.into_inner()).clone();
             return Err(format!(
                 "{id}: fmi2Instantiate returned NULL{}",
                 log_suffix(&log)
@@ -101,7 +184,7 @@ impl Fmu {
             instance_name: instance_name.to_string(),
             component,
             initialized: false,
-            records,
+            sink,
             _callbacks: callbacks,
             library,
         })
@@ -128,12 +211,9 @@ impl Fmu {
         self.initialized
     }
 
-    /// The log lines since the last call, as "[status] category: message".
+    /// The log lines since the last call, as "[status] instance category: message".
     pub fn take_log(&self) -> Vec<String> {
-        let mut records = self.records.lock().unwrap_or_else(|e| e.into_inner());
-        let out = lines(&records);
-        records.clear();
-        out
+        std::mem::take(&mut *self.sink.lines.lock().unwrap_or_else(|e| e.into_inner()))
     }
 }
 
@@ -148,13 +228,6 @@ impl Drop for Fmu {
             (self.library.api.free_instance)(self.component);
         }
     }
-}
-
-fn lines(records: &[LogRecord]) -> Vec<String> {
-    records
-        .iter()
-        .map(|r| format!("[{}] {}: {}", status_name(r.status), r.category, r.message))
-        .collect()
 }
 
 /// " (log: a | b)" or "".

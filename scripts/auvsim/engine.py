@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import ctypes
 import json
+import os
 import shutil
 import tempfile
 from pathlib import Path
@@ -60,6 +61,11 @@ BLOCKS: tuple[tuple[str, str, str, type], ...] = (
     ("controller_out_integer", "controller.", "Integer", np.int32),
     ("controller_out_boolean", "controller.", "Boolean", np.int32),
 )
+
+
+#: Environment variable: a directory where every engine of this process
+#: appends its FMUs' log lines to ``<pid>.log``.
+LOG_DIR_ENV: str = "AUV_ENGINE_LOG_DIR"
 
 
 class EngineUnavailable(RuntimeError):
@@ -186,8 +192,18 @@ class EngineLoop:
         controller_fmu: str | Path | None = None,
         logging_on: bool = False,
         connection_map: ConnectionMap | str | Path | None = None,
+        log_file: str | Path | None = None,
     ) -> None:
+        """Open both FMUs (``.fmu`` files or extracted directories) in the engine.
+
+        ``log_file``: append every FMU log line there as it arrives (default:
+        ``<pid>.log`` in the directory :data:`LOG_DIR_ENV` names, if set; a
+        campaign's worker pool sets it, so the lines of a run that crashes
+        its process survive it).
+        """
         self._library = engine_library()
+        if log_file is None and os.environ.get(LOG_DIR_ENV):
+            log_file = Path(os.environ[LOG_DIR_ENV]) / f"{os.getpid()}.log"
         self.connection_map: ConnectionMap = resolve_connection_map(connection_map)
         self._tempdirs: list[Path] = []
         self._handle: int | None = None
@@ -210,6 +226,7 @@ class EngineLoop:
                     "logging_on": logging_on,
                 },
                 "roles": _roles(self.connection_map),
+                "log_file": str(log_file) if log_file is not None else None,
             }
             error = ctypes.create_string_buffer(4096)
             handle = self._library.cosim_engine_open(json.dumps(config).encode(), error, len(error))
@@ -275,7 +292,9 @@ class EngineLoop:
             if code == _RUN_INVALID_ARGUMENTS:
                 raise ValueError(f"the engine refused the run: {message}")
             raise CoSimulationError(message, time=float(outcome.time), step=int(outcome.step))
-        blocks = [(prefix, type_name, names, data) for (prefix, type_name, _, names), data in zip(self._layout, records)]
+        blocks = [
+            (prefix, type_name, names, data) for (prefix, type_name, _, names), data in zip(self._layout, records)
+        ]
         return assemble_result(blocks, series.times, experiment.step_size, self.connection_map)
 
     def close(self) -> None:

@@ -79,9 +79,18 @@ def cosim_loop_library_path() -> Path:
     return cargo_target_dir() / "release" / name
 
 
+#: Environment variable: the engine library to load instead of the build's
+#: (a Dask worker without this checkout gets it sent).
+ENGINE_LIBRARY_ENV: str = "AUV_ENGINE_LIBRARY"
+
+
 def engine_library_path() -> Path:
     """Return the path of the co-simulation engine built by
-    :data:`ENGINE_BUILD_COMMAND` (``target/release/libcosim_engine.so`` on Linux)."""
+    :data:`ENGINE_BUILD_COMMAND` (``target/release/libcosim_engine.so`` on
+    Linux), or :data:`ENGINE_LIBRARY_ENV`'s."""
+    override = os.environ.get(ENGINE_LIBRARY_ENV)
+    if override:
+        return Path(override)
     if sys.platform == "win32":
         name = "cosim_engine.dll"
     elif sys.platform == "darwin":

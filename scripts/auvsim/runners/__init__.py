@@ -10,8 +10,9 @@
 A job is ``build(case, seed) -> Experiment`` and ``keep(case, seed, result)
 -> record``: both run on the worker, so only the record travels back (a small
 summary, never the signals unless `keep` keeps them). Every worker process
-loads the FMUs once (:class:`~.worker.ClosedLoopCache`) and starts each run
-with ``fmi2Reset``. :func:`run_campaign` returns an :class:`Outcome` per job in
+loads the FMUs once (:class:`~.worker.ClosedLoopCache`) into the chosen
+master, the compiled engine (``master="engine"``, the default) or the Python
+reference master (``"python"``), and starts each run with ``fmi2Reset``. :func:`run_campaign` returns an :class:`Outcome` per job in
 job order; with ``contain_failures`` a failed run's outcome holds a
 :class:`RunFailure` (its case, seed and error) and the campaign goes on,
 otherwise the first failure is raised. :func:`run_jobs` is the short form for
@@ -24,6 +25,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
+from ..engine import MASTERS
 from .dask_cluster import DaskCluster
 from .pool import ProcessPool
 from .worker import Backend, CampaignResult, ClosedLoopCache, FmuRef, Job, Outcome, RunFailure
@@ -41,10 +43,14 @@ def run_campaign(
     contain_failures: bool = False,
     progress: bool = True,
     on_outcome: Callable[[int, Outcome], None] | None = None,
+    master: str = MASTERS[0],
 ) -> CampaignResult:
     """Run `jobs` on `backend` (default: a :class:`ProcessPool` on every core)
-    and return their outcomes in job order. ``on_outcome(index, outcome)`` is
-    called as each job completes, in completion order."""
+    with `master` (one of :data:`~auvsim.engine.MASTERS`) and return their
+    outcomes in job order. ``on_outcome(index, outcome)`` is called as each
+    job completes, in completion order."""
+    if master not in MASTERS:
+        raise ValueError(f"master must be one of {MASTERS}, got {master!r}")
     chosen = backend if backend is not None else ProcessPool()
     return chosen.run(
         list(jobs),
@@ -53,6 +59,7 @@ def run_campaign(
         contain_failures=contain_failures,
         progress=progress,
         on_outcome=on_outcome,
+        master=master,
     )
 
 
@@ -66,13 +73,16 @@ def run_jobs(
     workers: int | None = None,
     progress: bool = True,
     backend: Backend | None = None,
+    master: str = MASTERS[0],
 ) -> list[Record_]:
     """``keep(case, seed, result)`` of ``build(case, seed)`` for every case and
     seed (seeds innermost), in that order; the first failure is raised.
     `build` and `keep` must be picklable (module-level functions or partials
     of them). Default back-end: a :class:`ProcessPool` of `workers` processes."""
     jobs = [Job(build, keep, case, seed) for case in cases for seed in seeds]
-    result = run_campaign(jobs, plant_fmu, controller_fmu, backend or ProcessPool(workers), progress=progress)
+    result = run_campaign(
+        jobs, plant_fmu, controller_fmu, backend or ProcessPool(workers), progress=progress, master=master
+    )
     return [outcome.value for outcome in result.outcomes]
 
 

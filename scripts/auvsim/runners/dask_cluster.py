@@ -4,6 +4,7 @@ cluster given by its scheduler's address."""
 from __future__ import annotations
 
 import io
+import os
 import tempfile
 import time
 import zipfile
@@ -12,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..paths import ENGINE_LIBRARY_ENV, engine_library_path
 from .worker import CampaignResult, ClosedLoopCache, FmuRef, Job, Outcome, execute, fmu_path
 
 
@@ -20,12 +22,18 @@ def run_batch(
     plant: str | FmuRef,
     controller: str | FmuRef,
     contain_failures: bool,
+    master: str,
     plant_data: bytes | None = None,
     controller_data: bytes | None = None,
+    engine: FmuRef | None = None,
+    engine_data: bytes | None = None,
 ) -> list[Outcome]:
-    """:func:`~.worker.execute` for each of `jobs` (one Dask task)."""
+    """:func:`~.worker.execute` for each of `jobs` (one Dask task). A worker
+    without this checkout gets the engine library as bytes (`engine`)."""
     plant_fmu, controller_fmu = fmu_path(plant, plant_data), fmu_path(controller, controller_data)
-    return [execute(job, plant_fmu, controller_fmu, contain_failures) for job in jobs]
+    if engine is not None:
+        os.environ[ENGINE_LIBRARY_ENV] = fmu_path(engine, engine_data)
+    return [execute(job, plant_fmu, controller_fmu, contain_failures, master) for job in jobs]
 
 
 def package_zip() -> bytes:
@@ -66,6 +74,7 @@ class DaskCluster:
         contain_failures: bool,
         progress: bool,
         on_outcome: Callable[[int, Outcome], None] | None,
+        master: str,
     ) -> CampaignResult:
         from distributed import Client, LocalCluster, as_completed
 
@@ -77,6 +86,7 @@ class DaskCluster:
             client = Client(self.scheduler)
         try:
             data: list[Any] = []
+            engine: list[Any] = []
             if self.scheduler is None:
                 plant: FmuRef | str = str(Path(plant_fmu).resolve())
                 controller: FmuRef | str = str(Path(controller_fmu).resolve())
@@ -91,6 +101,9 @@ class DaskCluster:
                     refs.append(ref)
                     data.append(client.scatter(payload, broadcast=True))
                 plant, controller = refs
+                if master == "engine":
+                    ref, payload = FmuRef.of(engine_library_path())
+                    engine = [ref, client.scatter(payload, broadcast=True)]
             client.register_plugin(ClosedLoopCache(), name=ClosedLoopCache.name)
             info = client.scheduler_info()
             n_workers = len(info["workers"])
@@ -105,7 +118,17 @@ class DaskCluster:
             outcomes: list[Outcome | None] = [None] * len(jobs)
             start = time.perf_counter()
             futures = {
-                client.submit(run_batch, jobs[i : i + size], plant, controller, contain_failures, *data, pure=False): i
+                client.submit(
+                    run_batch,
+                    jobs[i : i + size],
+                    plant,
+                    controller,
+                    contain_failures,
+                    master,
+                    *data,
+                    *engine,
+                    pure=False,
+                ): i
                 for i in starts
             }
             for future, batch_outcomes in as_completed(futures, with_results=True):

@@ -5,6 +5,7 @@ time it (:func:`execute`); and the types both back-ends return."""
 from __future__ import annotations
 
 import atexit
+import ctypes
 import hashlib
 import math
 import os
@@ -19,7 +20,8 @@ from typing import Any, Protocol
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from ..cosim import ClosedLoop
+from ..cosim import ClosedLoop, CoSimulationError
+from ..engine import MASTERS, EngineLoop, open_master
 
 
 @dataclass(frozen=True)
@@ -35,11 +37,14 @@ class Job:
 
 @dataclass(frozen=True)
 class RunFailure:
-    """A run that raised: its case, seed and the error (type and message)."""
+    """A run that failed: its case, seed, the error (type and message, with
+    the FMUs' log lines when the master has them) and the communication time
+    it failed at (None: before the loop, or unknown)."""
 
     case: Any
     seed: int
     error: str
+    time: float | None = None
 
 
 @dataclass(frozen=True)
@@ -111,6 +116,7 @@ class Backend(Protocol):
         contain_failures: bool,
         progress: bool,
         on_outcome: Callable[[int, Outcome], None] | None,
+        master: str,
     ) -> CampaignResult: ...
 
 
@@ -131,27 +137,27 @@ class ClosedLoopCache(WorkerPlugin):
         self.loads = 0
 
     def setup(self, worker: Any = None) -> None:
-        self._loops: dict[tuple[int, str, str], ClosedLoop] = {}
+        self._loops: dict[tuple[int, str, str, str], ClosedLoop | EngineLoop] = {}
         self._lock = threading.Lock()
         self.loads = 0
 
     def teardown(self, worker: Any = None) -> None:
         self.close()
 
-    def get(self, plant_fmu: str, controller_fmu: str) -> ClosedLoop:
-        key = (threading.get_ident(), plant_fmu, controller_fmu)
+    def get(self, plant_fmu: str, controller_fmu: str, master: str = MASTERS[0]) -> ClosedLoop | EngineLoop:
+        key = (threading.get_ident(), plant_fmu, controller_fmu, master)
         loop = self._loops.get(key)
         if loop is None:
-            loop = ClosedLoop(plant_fmu, controller_fmu)
+            loop = open_master(master, plant_fmu, controller_fmu)
             with self._lock:
                 self._loops[key] = loop
                 self.loads += 1
         return loop
 
-    def evict(self, plant_fmu: str, controller_fmu: str) -> None:
+    def evict(self, plant_fmu: str, controller_fmu: str, master: str = MASTERS[0]) -> None:
         """Close and forget this thread's loop (after a failed run: the next run loads afresh)."""
         with self._lock:
-            loop = self._loops.pop((threading.get_ident(), plant_fmu, controller_fmu), None)
+            loop = self._loops.pop((threading.get_ident(), plant_fmu, controller_fmu, master), None)
         if loop is not None:
             try:
                 loop.close()
@@ -224,20 +230,32 @@ def fmu_path(fmu: str | FmuRef, data: bytes | None = None) -> str:
     return fmu.local_path(data) if isinstance(fmu, FmuRef) else str(fmu)
 
 
-def execute(job: Job, plant_fmu: str, controller_fmu: str, contain_failures: bool) -> Outcome:
-    """Run `job` on this worker thread's loaded closed loop for the FMU pair.
+def execute(
+    job: Job,
+    plant_fmu: str,
+    controller_fmu: str,
+    contain_failures: bool,
+    master: str = MASTERS[0],
+    progress: ctypes.c_double | None = None,
+) -> Outcome:
+    """Run `job` on this worker thread's loaded master (`master`: one of
+    :data:`~auvsim.engine.MASTERS`) for the FMU pair. The engine writes the
+    communication time it reaches into `progress` (if given).
 
     A failure raises, or with `contain_failures` becomes the outcome's
-    :class:`RunFailure` and the loop is loaded afresh for the next run.
+    :class:`RunFailure` and the master is loaded afresh for the next run.
     """
     cache = _cache()
     wall, cpu = time.perf_counter(), time.process_time()
     try:
-        result = cache.get(plant_fmu, controller_fmu).run(job.build(job.case, job.seed))
+        loop = cache.get(plant_fmu, controller_fmu, master)
+        experiment = job.build(job.case, job.seed)
+        result = loop.run(experiment, progress) if isinstance(loop, EngineLoop) else loop.run(experiment)
         value = job.keep(job.case, job.seed, result)
     except Exception as exc:  # noqa: BLE001 - reported per run, the campaign goes on
         if not contain_failures:
             raise
-        cache.evict(plant_fmu, controller_fmu)
-        value = RunFailure(job.case, job.seed, f"{type(exc).__name__}: {exc}")
+        cache.evict(plant_fmu, controller_fmu, master)
+        failed_at = exc.time if isinstance(exc, CoSimulationError) else None
+        value = RunFailure(job.case, job.seed, f"{type(exc).__name__}: {exc}", failed_at)
     return Outcome(value, time.perf_counter() - wall, time.process_time() - cpu, os.getpid(), cache.loads)
