@@ -182,7 +182,7 @@ mod tests {
             kinds,
             [
                 ("x", 3, VarType::Real),
-                ("mode", 7, VarType::Integer),
+                ("mode", 7, VarType::Enumeration),
                 ("on", 3, VarType::Boolean)
             ]
         );
