@@ -26,7 +26,7 @@ NOMOTO_SOURCE = repo_root() / "interop" / "plant_swap" / "NomotoHeadingPlant.py"
 
 
 #: The fixtures that hand out a built FMU: a test using any of them is in the FMU tier.
-FMU_FIXTURES: frozenset[str] = frozenset({"plant_fmu", "controller_fmu", "fmu_pair", "nomoto_fmu"})
+FMU_FIXTURES: frozenset[str] = frozenset({"plant_fmu", "controller_fmu", "fmu_pair", "nomoto_fmu", "faulty_fmu"})
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -91,3 +91,18 @@ def nomoto_fmu() -> Path:
             pytest.fail(f"pythonfmu build failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}", pytrace=False)
         os.replace(built, target)
     return target
+
+
+@pytest.fixture(scope="session")
+def faulty_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The extracted test plant that fails on purpose (``fmu-faults``), built with cargo."""
+    out_dir = tmp_path_factory.mktemp("faulty")
+    command = ["cargo", "build", "--quiet", "--release", "-p", "fmu-faults", "--lib", "--example", "write_fmu"]
+    proc = subprocess.run(command, cwd=repo_root(), capture_output=True, text=True, timeout=600)
+    if proc.returncode != 0:
+        pytest.fail(f"{' '.join(command)} failed:\n{proc.stderr}", pytrace=False)
+    writer = repo_root() / "target" / "release" / "examples" / ("write_fmu.exe" if os.name == "nt" else "write_fmu")
+    proc = subprocess.run([str(writer), str(out_dir)], capture_output=True, text=True, timeout=60)
+    if proc.returncode != 0:
+        pytest.fail(f"write_fmu failed:\n{proc.stderr}", pytrace=False)
+    return Path(proc.stdout.strip())

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..paths import ENGINE_LIBRARY_ENV, engine_library_path
-from .worker import CampaignResult, ClosedLoopCache, FmuRef, Job, Outcome, execute, fmu_path
+from .worker import CampaignResult, ClosedLoopCache, FmuRef, Job, Outcome, RunFailure, execute, fmu_path
 
 
 def run_batch(
@@ -59,7 +59,9 @@ class DaskCluster:
     it. Otherwise the address of an existing scheduler: the auvsim package
     and both FMUs are sent to its workers (they need Python with the pinned
     requirements, not this checkout). `batch`: jobs per task (default
-    :func:`default_batch`)."""
+    :func:`default_batch`). With ``contain_failures`` a task that fails (its
+    worker killed by a crashing FMU) has its jobs run one per task, and a job
+    that fails alone is reported as a :class:`~.worker.RunFailure`."""
 
     workers: int = 2
     scheduler: str | None = None
@@ -76,11 +78,17 @@ class DaskCluster:
         on_outcome: Callable[[int, Outcome], None] | None,
         master: str,
     ) -> CampaignResult:
+        import dask
         from distributed import Client, LocalCluster, as_completed
 
         cluster = None
         if self.scheduler is None:
-            cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+            # A task whose worker dies is not retried on the others: a
+            # crashing FMU would take them all down in turn.
+            with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+                cluster = LocalCluster(
+                    n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None
+                )
             client = Client(cluster)
         else:
             client = Client(self.scheduler)
@@ -117,28 +125,41 @@ class DaskCluster:
                 bar = tqdm(total=len(jobs), desc="co-simulations", unit="run", smoothing=0.05)
             outcomes: list[Outcome | None] = [None] * len(jobs)
             start = time.perf_counter()
-            futures = {
-                client.submit(
-                    run_batch,
-                    jobs[i : i + size],
-                    plant,
-                    controller,
-                    contain_failures,
-                    master,
-                    *data,
-                    *engine,
-                    pure=False,
-                ): i
-                for i in starts
-            }
-            for future, batch_outcomes in as_completed(futures, with_results=True):
-                first = futures[future]
-                for offset, outcome in enumerate(batch_outcomes):
+
+            def submit(first: int, count: int) -> Any:
+                batch = jobs[first : first + count]
+                future = client.submit(
+                    run_batch, batch, plant, controller, contain_failures, master, *data, *engine, pure=False
+                )
+                futures[future] = (first, count)
+                return future
+
+            futures: dict[Any, tuple[int, int]] = {}
+            for i in starts:
+                submit(i, min(size, len(jobs) - i))
+            running = as_completed(list(futures), with_results=True, raise_errors=False)
+            for future, value in running:
+                first, count = futures.pop(future)
+                if future.status == "error":
+                    _, exc, _ = value
+                    if not contain_failures:
+                        raise exc
+                    if count > 1:
+                        # Which job failed its worker: run each alone.
+                        for j in range(first, first + count):
+                            running.add(submit(j, 1))
+                        continue
+                    job = jobs[first]
+                    error = (
+                        f"WorkerCrash: the Dask worker running it died or failed the task ({type(exc).__name__}: {exc})"
+                    )
+                    value = [Outcome(RunFailure(job.case, job.seed, error), 0.0, 0.0, -1, 0)]
+                for offset, outcome in enumerate(value):
                     outcomes[first + offset] = outcome
                     if on_outcome is not None:
                         on_outcome(first + offset, outcome)
                 if bar is not None:
-                    bar.update(len(batch_outcomes))
+                    bar.update(len(value))
             wall = time.perf_counter() - start
             if bar is not None:
                 bar.close()

@@ -1,0 +1,172 @@
+"""The compiled engine (``cosim-engine``, :class:`auvsim.engine.EngineLoop`)
+against the Python master it mirrors (:class:`auvsim.cosim.ClosedLoop`).
+
+Both make the same FMI calls with the same values, so every recorded column
+of every scenario of the paper campaign and of the manoeuvre matrix must be
+bit-identical. Failures (an FMI error mid-run, NaN, a refused parameter, a
+crashed process) must be reported with the run's case, seed and time, and the
+campaign must go on. The engine is built by ``scripts/setup.sh``; without it
+these tests FAIL with the build command.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from auvsim import campaign, manoeuvres
+from auvsim.connection_map import load_connection_map
+from auvsim.cosim import ClosedLoop, CoSimResult, CoSimulationError, Experiment
+from auvsim.engine import EngineLoop, EngineUnavailable, engine_library
+from auvsim.paths import ENGINE_BUILD_COMMAND, repo_root
+from auvsim.runners import DaskCluster, Job, ProcessPool, RunFailure, run_campaign
+
+PLANT_SWAP = repo_root() / "interop" / "plant_swap"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def engine_built() -> None:
+    """The built engine; fail (never skip) without it."""
+    try:
+        engine_library()
+    except EngineUnavailable as exc:
+        pytest.fail(f"{exc}\nBuild it from the repository root:\n    {ENGINE_BUILD_COMMAND}", pytrace=False)
+
+
+def assert_bit_identical(python: CoSimResult, engine: CoSimResult, what: str) -> None:
+    assert python.names == engine.names, what
+    assert np.array_equal(python.time, engine.time), what
+    for name in python.names:
+        a, b = python[name], engine[name]
+        assert a.dtype == b.dtype, f"{what}: {name}"
+        assert np.array_equal(a, b), f"{what}: {name} differs between the Python master and the engine"
+
+
+def compare(fmu_pair: tuple[Path, Path], experiments: list[tuple[str, Experiment]], **kwargs: object) -> None:
+    """Run every experiment back to back (fmi2Reset between runs) on both masters."""
+    with ClosedLoop(*fmu_pair, loop="python", **kwargs) as python, EngineLoop(*fmu_pair, **kwargs) as engine:
+        for what, experiment in experiments:
+            assert_bit_identical(python.run(experiment), engine.run(experiment), what)
+
+
+def test_every_paper_campaign_scenario_is_bit_identical(fmu_pair: tuple[Path, Path]) -> None:
+    cases = campaign.step_cases() + campaign.fused_cases() + campaign.switching_variant_cases()
+    compare(fmu_pair, [(str(case), campaign.experiment(case, 7)) for case in cases])
+
+
+def test_every_manoeuvre_matrix_case_is_bit_identical(fmu_pair: tuple[Path, Path]) -> None:
+    cases = manoeuvres.matrix_cases()
+    compare(fmu_pair, [(str(case), manoeuvres.experiment(case, 3)) for case in cases])
+
+
+def test_a_converting_connection_map_is_bit_identical(fmu_pair: tuple[Path, Path], tmp_path: Path) -> None:
+    """A map whose rudder and heading go through the conversion arithmetic
+    (the identity plant with a scaled, offset rudder and an unwrapped heading)."""
+    cmap = load_connection_map(PLANT_SWAP / "AuvHeadingPlant.map.json").to_dict()
+    cmap["inputs"]["rudder_command"] = {"variable": "rudder_command", "scale": 1.0, "offset": 0.0}
+    cmap["outputs"]["heading_measured"] = {"variable": "heading_measured", "convention": "unwrapped"}
+    path = tmp_path / "converting.map.json"
+    path.write_text(json.dumps(cmap))
+    case = campaign.fused_cases()[0]
+    compare(fmu_pair, [("converting map", campaign.experiment(case, 2))], connection_map=path)
+
+
+def test_the_engine_measures_the_fmus_time_and_counts_calls(fmu_pair: tuple[Path, Path]) -> None:
+    experiment = campaign.experiment(campaign.fused_cases()[0], 1)
+    with EngineLoop(*fmu_pair) as engine:
+        engine.run(experiment)
+        assert math.isnan(engine.last_fmu_seconds)
+        engine.measure = True
+        engine.run(experiment)
+        n = experiment.n_steps()
+        assert engine.last_calls > 7 * n  # two steps and at least five exchanges a step
+        assert 0 < engine.last_fmu_seconds < 10
+
+
+def fault_experiment(fault: int, at: float, seed: int) -> Experiment:
+    return Experiment(
+        stop_time=5.0,
+        reference=0.3,
+        sea_state=((0.0, 1),),
+        plant_parameters={"fault": fault, "fault_time": at},
+        controller_parameters={"strategy": 1},
+    )
+
+
+def test_an_fmu_error_and_nan_are_explained_with_time_and_log(faulty_fmu: Path, controller_fmu: Path) -> None:
+    with EngineLoop(faulty_fmu, controller_fmu) as engine:
+        with pytest.raises(CoSimulationError) as error:
+            engine.run(fault_experiment(1, 2.0, 0))
+        assert error.value.time == pytest.approx(2.0) and error.value.step == 200
+        assert "plant fmi2DoStep" in str(error.value) and "fault 1 at t = 2" in str(error.value)
+        with pytest.raises(CoSimulationError, match="measured heading is not finite") as error:
+            engine.run(fault_experiment(2, 1.0, 0))
+        assert error.value.time == pytest.approx(1.0)
+        engine.run(fault_experiment(0, 0.0, 0))  # still usable
+
+
+@dataclass(frozen=True)
+class FaultCase:
+    fault: int
+    at: float
+
+
+def build_fault(case: FaultCase, seed: int) -> Experiment:
+    return fault_experiment(case.fault, case.at, seed)
+
+
+def keep_final_heading(case: FaultCase, seed: int, result: CoSimResult) -> float:
+    return float(result["plant.heading"][-1])
+
+
+FAULT_CASES = [FaultCase(0, 0.0), FaultCase(3, 1.5), FaultCase(1, 2.0), FaultCase(0, 0.0), FaultCase(2, 0.5)]
+
+
+@pytest.mark.parametrize("master", ["engine", "python"])
+def test_a_campaign_contains_a_crashed_process_an_error_and_nan(
+    faulty_fmu: Path, controller_fmu: Path, master: str
+) -> None:
+    jobs = [Job(build_fault, keep_final_heading, case, seed) for seed, case in enumerate(FAULT_CASES)]
+    result = run_campaign(
+        jobs, faulty_fmu, controller_fmu, ProcessPool(2), contain_failures=True, progress=False, master=master
+    )
+    assert len(result.outcomes) == len(jobs)
+    failures = {o.value.case.fault: o.value for o in result.outcomes if o.failed}
+    assert sorted(failures) == [1, 2, 3], failures
+    crash = failures[3]
+    assert isinstance(crash, RunFailure) and crash.seed == 1
+    assert "WorkerCrash" in crash.error
+    if master == "engine":
+        # The engine wrote the time it reached and the FMU's last line before the abort.
+        assert crash.time == pytest.approx(1.5, abs=0.011), crash
+        assert "aborting the process" in crash.error, crash.error
+        assert failures[1].time == pytest.approx(2.0)
+    for outcome in result.outcomes:
+        if not outcome.failed:
+            assert math.isfinite(outcome.value)
+
+
+def test_a_crash_without_containment_stops_the_campaign(faulty_fmu: Path, controller_fmu: Path) -> None:
+    jobs = [Job(build_fault, keep_final_heading, FaultCase(3, 0.5), 0)]
+    with pytest.raises(RuntimeError, match="worker process died"):
+        run_campaign(jobs, faulty_fmu, controller_fmu, ProcessPool(1), contain_failures=False, progress=False)
+
+
+def test_dask_contains_a_crashed_worker(faulty_fmu: Path, controller_fmu: Path) -> None:
+    jobs = [Job(build_fault, keep_final_heading, case, seed) for seed, case in enumerate(FAULT_CASES[:3])]
+    result = run_campaign(
+        jobs, faulty_fmu, controller_fmu, DaskCluster(2, batch=1), contain_failures=True, progress=False
+    )
+    failed = {o.value.case.fault: o.value.error for o in result.outcomes if o.failed}
+    assert sorted(failed) == [1, 3], failed
+    assert "WorkerCrash" in failed[3]
+
+
+def test_a_pythonfmu_plant_is_refused_and_the_python_master_runs_it(nomoto_fmu: Path, controller_fmu: Path) -> None:
+    with pytest.raises(CoSimulationError, match="Python master"):
+        EngineLoop(nomoto_fmu, controller_fmu, connection_map=PLANT_SWAP / "NomotoHeadingPlant.map.json")
