@@ -2,7 +2,10 @@
 
 The FMUs are looked up in ``build/fmu`` (or ``$AUV_FMU_DIR``).  If one is
 missing the depending tests FAIL with the command that builds them: a green
-run must mean the FMUs were exercised.
+run must mean the FMUs were exercised.  The FMI 3.0 archives
+(``<id>-fmi3.fmu``, fixtures ``plant_fmu3``, ``controller_fmu3``,
+``fmu3_pair``) are the exception: while the packager does not write them yet
+their tests are SKIPPED, with the path and the build command.
 
 Tiers: every test that asks for an FMU fixture (directly or through another
 fixture) is marked ``fmu``; the rest are the fast tier, which needs no FMU
@@ -26,7 +29,9 @@ NOMOTO_SOURCE = repo_root() / "interop" / "plant_swap" / "NomotoHeadingPlant.py"
 
 
 #: The fixtures that hand out a built FMU: a test using any of them is in the FMU tier.
-FMU_FIXTURES: frozenset[str] = frozenset({"plant_fmu", "controller_fmu", "fmu_pair", "nomoto_fmu"})
+FMU_FIXTURES: frozenset[str] = frozenset(
+    {"plant_fmu", "controller_fmu", "fmu_pair", "nomoto_fmu", "plant_fmu3", "controller_fmu3", "fmu3_pair"}
+)
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -67,6 +72,33 @@ def controller_fmu() -> Path:
 def fmu_pair(plant_fmu: Path, controller_fmu: Path) -> tuple[Path, Path]:
     """``(plant, controller)`` paths, for the closed-loop tests."""
     return plant_fmu, controller_fmu
+
+
+def _require_fmi3(path: Path) -> Path:
+    if not path.is_file():
+        pytest.skip(
+            f"FMI 3.0 FMU not found: {path} (the packager writes <id>-fmi3.fmu beside <id>.fmu; "
+            f"build from the repository root: {BUILD_COMMAND})"
+        )
+    return path
+
+
+@pytest.fixture(scope="session")
+def plant_fmu3() -> Path:
+    """Path of the built ``AuvHeadingPlant-fmi3.fmu`` (skips if missing)."""
+    return _require_fmi3(plant_fmu_path(fmi_version="3.0"))
+
+
+@pytest.fixture(scope="session")
+def controller_fmu3() -> Path:
+    """Path of the built ``AuvHeadingController-fmi3.fmu`` (skips if missing)."""
+    return _require_fmi3(controller_fmu_path(fmi_version="3.0"))
+
+
+@pytest.fixture(scope="session")
+def fmu3_pair(plant_fmu3: Path, controller_fmu3: Path) -> tuple[Path, Path]:
+    """``(plant, controller)`` paths of the FMI 3.0 archives, for the closed-loop tests."""
+    return plant_fmu3, controller_fmu3
 
 
 @pytest.fixture(scope="session")

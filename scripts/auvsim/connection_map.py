@@ -82,6 +82,7 @@ from typing import Any
 import numpy as np
 
 from .angles import TWO_PI
+from .fmi_api import kind_of
 from .slave import ScalarValue
 
 
@@ -371,9 +372,10 @@ class ConnectionMap:
                     f"{what} {signal.role}: {signal.variable} has causality {var.causality}, "
                     f"expected {' or '.join(causalities)}"
                 )
-            if var.type not in types:
+            # Types by kind: an FMI 3.0 Float64 is a Real, an Int32 an Integer.
+            if var.type not in types and kind_of(var.type) not in types:
                 problems.append(f"{what} {signal.role}: {signal.variable} is {var.type}, expected {'/'.join(types)}")
-            elif var.type != "Real" and not signal.is_identity:
+            elif kind_of(var.type) != "Real" and not signal.is_identity:
                 problems.append(f"{what} {signal.role}: {signal.variable} is {var.type}; only Real converts")
             declared_unit = getattr(var, "unit", None)
             if declared_unit is None and getattr(var, "declaredType", None) is not None:

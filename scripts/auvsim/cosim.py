@@ -42,6 +42,19 @@ After the run both instances are terminated.  :class:`ClosedLoop` keeps them
 loaded so the next :meth:`ClosedLoop.run` starts with ``fmi2Reset`` (FMPy's
 parameter-sweep pattern); :func:`simulate_closed_loop` is the one-shot form.
 
+FMI versions
+------------
+The plant and the controller may each be an FMI 2.0 or an FMI 3.0 FMU
+(:class:`~auvsim.slave.FmuSlave` picks the calls from the modelDescription):
+the names above are the same in both versions, the value blocks are wired by
+kind (``Real``, ``Integer``, ``Boolean``; FMI 3.0 ``Float64``, ``Int32`` and
+``Enumeration``, ``Boolean``), the experiment goes to
+``fmi3EnterInitializationMode`` instead of ``fmi2SetupExperiment``, and
+``fmi3DoStep`` setting ``terminateSimulation`` ends the run with a
+:class:`CoSimulationError`.  The FMI calls, their order and the values are
+the same, so an FMI 3.0 pair built from the same model code gives
+bit-identical results.
+
 Plant swap
 ----------
 The plant names above are *roles*.  A connection map
@@ -74,7 +87,8 @@ the same values, so the results are bit-identical to the Python loop
 initialization exchange and everything after the loop stay in Python.  The
 Python loop runs instead when asked for (``loop="python"``), when the
 connection map converts units (the compiled loop only copies values), or
-when the library is missing or does not match (unless the environment
+when either FMU is not an FMI 2.0 FMU (the library makes ``fmi2*`` calls),
+or when the library is missing or does not match (unless the environment
 variable ``AUV_REQUIRE_COMPILED_LOOP=1`` makes that an error);
 :attr:`ClosedLoop.last_loop` says which one ran.
 """
@@ -89,7 +103,6 @@ from pathlib import Path
 
 import numpy as np
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import fmi2True, fmi2Warning
 
 from .angles import TWO_PI, wrap_to_2pi
 from .connection_map import (
@@ -105,7 +118,7 @@ from .profiles import (
     reference_series,
     sea_state_series,
 )
-from .slave import FmuSlave, ScalarValue, ValueBlock
+from .slave import FmuSlave, Value, ValueBlock
 
 #: Default communication step (s), that of the paper's scenarios.
 DEFAULT_STEP_SIZE: float = 0.01
@@ -379,11 +392,11 @@ class Experiment:
     start_time: float = 0.0
     reference: ReferenceProfile | float = 0.0
     sea_state: SeaStateSchedule = ((0.0, 0),)
-    plant_parameters: Mapping[str, ScalarValue] = field(default_factory=dict)
-    controller_parameters: Mapping[str, ScalarValue] = field(default_factory=dict)
+    plant_parameters: Mapping[str, Value] = field(default_factory=dict)
+    controller_parameters: Mapping[str, Value] = field(default_factory=dict)
     controller_knows_sea_state: bool = True
     controller_sea_state: SeaStateSchedule | None = None
-    plant_parameters_if_declared: Mapping[str, ScalarValue] = field(default_factory=dict)
+    plant_parameters_if_declared: Mapping[str, Value] = field(default_factory=dict)
 
     def n_steps(self) -> int:
         """Number of communication steps ``N`` (raises if not an integer multiple)."""
@@ -550,6 +563,13 @@ class ClosedLoop:
         if self._convert:
             # The compiled loop only copies the coupled values.
             self.compiled_unavailable = "the connection map converts the coupled signals"
+            return None
+        versions = (self.plant.fmi_version, self.controller.fmi_version)
+        if versions != ("2.0", "2.0"):
+            # Its Fmu struct holds fmi2 function pointers with their signatures.
+            self.compiled_unavailable = (
+                f"the compiled loop drives FMI 2.0 FMUs only (plant FMI {versions[0]}, controller FMI {versions[1]})"
+            )
             return None
         library, reason = compiled_loop_library()
         if library is None:
@@ -732,9 +752,9 @@ class ClosedLoop:
         """The stepping loop (steps 1-6); everything it touches is resolved beforehand."""
         exchange = self._exchange
         recorded = [(rec, b.array) for rec, (_, b) in zip(records, self._recorded) if b.size]
-        p_step, c_step = self.plant.raw_function("fmi2DoStep"), self.controller.raw_function("fmi2DoStep")
-        p_comp, c_comp = self.plant.component_pointer, self.controller.component_pointer
-        step_size, no_prior_state = ctypes.c_double(h), ctypes.c_int(fmi2True)
+        p_step, c_step = self.plant.step_function(h), self.controller.step_function(h)
+        p_phase = f"plant {self.plant.api.do_step_name}"
+        c_phase = f"controller {self.controller.api.do_step_name}"
         k = 0
         try:
             for k in range(n + 1):
@@ -742,15 +762,11 @@ class ClosedLoop:
                 for rec, values in recorded:
                     rec[k] = values
                 if k < n:
-                    t = ctypes.c_double(t0 + k * h)
-                    self._phase = "controller fmi2DoStep"
-                    status = c_step(c_comp, t, step_size, no_prior_state)
-                    if status > fmi2Warning:
-                        raise FMICallException(function="fmi2DoStep", status=status)
-                    self._phase = "plant fmi2DoStep"
-                    status = p_step(p_comp, t, step_size, no_prior_state)
-                    if status > fmi2Warning:
-                        raise FMICallException(function="fmi2DoStep", status=status)
+                    t = t0 + k * h
+                    self._phase = c_phase
+                    c_step(t)
+                    self._phase = p_phase
+                    p_step(t)
         except FMICallException as exc:
             raise CoSimulationError(f"{self._phase} failed at step {k} (t = {t0 + k * h:.6g} s): {exc}") from exc
 

@@ -47,14 +47,13 @@ def run_plant(
         record = np.empty((n + 1, len(outputs)))
         reals.get()
         record[0] = reals.array
-        fmu = slave.fmu
-        assert fmu is not None
+        step = slave.step_function(step_size)
         code_input.array[0] = codes[0]
         for k in range(1, n + 1):
             if codes[k - 1] != code_input.array[0]:  # the code in force over [t_k-1, t_k)
                 code_input.array[0] = codes[k - 1]
                 code_input.put()
-            fmu.doStep((k - 1) * step_size, step_size)
+            step((k - 1) * step_size)
             reals.get()
             record[k] = reals.array
         return {"time": times, **{name: record[:, i] for i, name in enumerate(outputs)}}
