@@ -392,18 +392,15 @@ class ValueBlock:
         self.dtype: type = api.kind_dtype(kind).type
         self.size: int = len(self.names)
         self.value_references: tuple[int, ...] = tuple(slave.variable(n).valueReference for n in names)
+        #: One per C getter/setter, in order of first appearance.
         self._segments = [_Segment(slave, a, p, v) for a, p, v in groups.values()]
         self._component = slave.component_pointer
-        self._direct = len(self._segments) == 1 and self._segments[0].view.dtype == np.dtype(self.dtype)
-        if self._direct:
-            # One C call on the block's own buffer: the FMI 2.0 fast path, and
-            # the compiled loop's buffers (it writes through ``array``).
-            segment = self._segments[0]
-            self._vr, self._buffer, self._count = segment.vr, segment.buffer, segment.args[2]
-            self._args = segment.args
-            self._get_name, self._set_name = segment.get_name, segment.set_name
-            self._get_fn, self._set_fn = segment.get_fn, segment.set_fn
-            self.array: np.ndarray = segment.view
+        #: The only segment when ``array`` is its buffer (one C call, no copy):
+        #: every FMI 2.0 block, and the buffers the compiled loop writes through.
+        self._direct: _Segment | None = None
+        if len(self._segments) == 1 and self._segments[0].view.dtype == np.dtype(self.dtype):
+            self._direct = self._segments[0]
+            self.array: np.ndarray = self._direct.view
         else:
             self.array = np.zeros(self.size, dtype=self.dtype)
         self._warning = api.warning
@@ -414,10 +411,11 @@ class ValueBlock:
 
     def get(self) -> None:
         """Read all variables of the block into :attr:`array`."""
-        if self._direct:
-            status = self._get_fn(*self._args)
+        direct = self._direct
+        if direct is not None:
+            status = direct.get_fn(*direct.args)
             if status > self._warning:
-                raise FMICallException(function=self._get_name, status=status)
+                raise FMICallException(function=direct.get_name, status=status)
             return
         for segment in self._segments:
             status = segment.get_fn(*segment.args)
@@ -427,10 +425,11 @@ class ValueBlock:
 
     def put(self) -> None:
         """Write :attr:`array` to all variables of the block."""
-        if self._direct:
-            status = self._set_fn(*self._args)
+        direct = self._direct
+        if direct is not None:
+            status = direct.set_fn(*direct.args)
             if status > self._warning:
-                raise FMICallException(function=self._set_name, status=status)
+                raise FMICallException(function=direct.set_name, status=status)
             return
         for segment in self._segments:
             segment.view[:] = self.array[segment.positions]

@@ -45,14 +45,19 @@ from auvsim.paths import controller_fmu_path, plant_fmu_path
 from auvsim.slave import ValueBlock
 
 
+#: The value types of the ``fmi2Get*``/``fmi2Set*`` and ``fmi3Get*``/``fmi3Set*`` functions.
+_VALUE_TYPES = ("Real", "Integer", "Boolean", "String", "Float64", "Int32", "Int64")
+
+
 def kind_of(function: str) -> str:
-    """``doStep``, ``get``, ``set`` or ``lifecycle`` for an ``fmi2*`` name."""
-    if function == "fmi2DoStep":
+    """``doStep``, ``get``, ``set`` or ``lifecycle`` for an ``fmi2*`` or ``fmi3*`` name."""
+    prefix, rest = function[:4], function[4:]
+    if prefix not in ("fmi2", "fmi3"):
+        return "lifecycle"
+    if rest == "DoStep":
         return "doStep"
-    if function.startswith("fmi2Get") and function[7:] in ("Real", "Integer", "Boolean", "String"):
-        return "get"
-    if function.startswith("fmi2Set") and function[7:] in ("Real", "Integer", "Boolean", "String"):
-        return "set"
+    if rest[:3] in ("Get", "Set") and rest[3:] in _VALUE_TYPES:
+        return rest[:3].lower()
     return "lifecycle"
 
 
@@ -120,8 +125,9 @@ def instrument(loop: ClosedLoop, timer: CallTimer) -> int:
     blocks = 0
     for block in _value_blocks(loop):
         role = next((r for component, r in roles if component == block._component.value), "?")
-        block._get_fn = timer.wrap(block._get_fn, f"{role}.get")
-        block._set_fn = timer.wrap(block._set_fn, f"{role}.set")
+        for segment in block._segments:
+            segment.get_fn = timer.wrap(segment.get_fn, f"{role}.get")
+            segment.set_fn = timer.wrap(segment.set_fn, f"{role}.set")
         blocks += 1
     return blocks
 
