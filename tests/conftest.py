@@ -22,7 +22,14 @@ from pathlib import Path
 
 import pytest
 
-from auvsim.paths import BUILD_COMMAND, controller_fmu_path, plant_fmu_path, repo_root
+from auvsim.paths import (
+    BUILD_COMMAND,
+    controller_fmu_fmi3,
+    controller_fmu_path,
+    plant_fmu_fmi3,
+    plant_fmu_path,
+    repo_root,
+)
 
 #: The second vendor's plant: a pythonfmu Nomoto model (interop/plant_swap/).
 NOMOTO_SOURCE = repo_root() / "interop" / "plant_swap" / "NomotoHeadingPlant.py"
@@ -86,13 +93,13 @@ def _require_fmi3(path: Path) -> Path:
 @pytest.fixture(scope="session")
 def plant_fmu3() -> Path:
     """Path of the built ``AuvHeadingPlant-fmi3.fmu`` (skips if missing)."""
-    return _require_fmi3(plant_fmu_path(fmi_version="3.0"))
+    return _require_fmi3(plant_fmu_fmi3())
 
 
 @pytest.fixture(scope="session")
 def controller_fmu3() -> Path:
     """Path of the built ``AuvHeadingController-fmi3.fmu`` (skips if missing)."""
-    return _require_fmi3(controller_fmu_path(fmi_version="3.0"))
+    return _require_fmi3(controller_fmu_fmi3())
 
 
 @pytest.fixture(scope="session")

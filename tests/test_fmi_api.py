@@ -1,5 +1,5 @@
 """The per-version FMI call table (:mod:`auvsim.fmi_api`) without an FMU:
-the kinds, the archive names, and both doStep wrappers against stand-in C
+the kinds and both doStep wrappers against stand-in C
 functions (ctypes callbacks with the FMI signatures), including
 ``fmi3DoStep``'s ``terminateSimulation`` output."""
 
@@ -12,7 +12,6 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from auvsim.fmi_api import APIS, SimulationTerminated, api_for, kind_of
-from auvsim.paths import controller_fmu_path, fmu_file_name, plant_fmu_path
 
 FMI2_DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
 FMI3_DO_STEP = ctypes.CFUNCTYPE(
@@ -47,15 +46,6 @@ def test_unknown_version_is_refused() -> None:
     assert set(APIS) == {"2.0", "3.0"}
     with pytest.raises(ValueError, match="1.0"):
         api_for("1.0")
-
-
-def test_archive_names() -> None:
-    assert fmu_file_name("AuvHeadingPlant") == "AuvHeadingPlant.fmu"
-    assert fmu_file_name("AuvHeadingPlant", "3.0") == "AuvHeadingPlant-fmi3.fmu"
-    assert plant_fmu_path(fmi_version="3.0").name == "AuvHeadingPlant-fmi3.fmu"
-    assert controller_fmu_path(fmi_version="3.0").parent == controller_fmu_path().parent
-    with pytest.raises(ValueError):
-        fmu_file_name("AuvHeadingPlant", "1.0")
 
 
 def test_fmi2_step_passes_time_and_checks_status() -> None:

@@ -37,30 +37,24 @@ def fmu_dir() -> Path:
     return Path(override).resolve() if override else repo_root() / "build" / "fmu"
 
 
-#: File-name suffix of the FMI 3.0 archives (``<id>-fmi3.fmu`` beside the FMI 2.0 ``<id>.fmu``).
-FMI3_SUFFIX: str = "-fmi3"
-
-#: The FMI versions the FMUs ship in.
-FMI_VERSIONS: tuple[str, ...] = ("2.0", "3.0")
+def plant_fmu_path(directory: Path | None = None) -> Path:
+    """Return the path of ``AuvHeadingPlant.fmu`` in ``directory`` (default :func:`fmu_dir`)."""
+    return (directory or fmu_dir()) / f"{PLANT_MODEL_IDENTIFIER}.fmu"
 
 
-def fmu_file_name(model_identifier: str, fmi_version: str = "2.0") -> str:
-    """The archive name of ``model_identifier`` in ``fmi_version``: ``<id>.fmu`` (2.0), ``<id>-fmi3.fmu`` (3.0)."""
-    if fmi_version not in FMI_VERSIONS:
-        raise ValueError(f"FMI version {fmi_version!r}: the FMUs ship in {', '.join(FMI_VERSIONS)}")
-    return f"{model_identifier}{FMI3_SUFFIX if fmi_version == '3.0' else ''}.fmu"
+def controller_fmu_path(directory: Path | None = None) -> Path:
+    """Return the path of ``AuvHeadingController.fmu`` in ``directory`` (default :func:`fmu_dir`)."""
+    return (directory or fmu_dir()) / f"{CONTROLLER_MODEL_IDENTIFIER}.fmu"
 
 
-def plant_fmu_path(directory: Path | None = None, fmi_version: str = "2.0") -> Path:
-    """Return the path of ``AuvHeadingPlant.fmu`` (``fmi_version`` "3.0": ``AuvHeadingPlant-fmi3.fmu``)
-    in ``directory`` (default :func:`fmu_dir`)."""
-    return (directory or fmu_dir()) / fmu_file_name(PLANT_MODEL_IDENTIFIER, fmi_version)
+def plant_fmu_fmi3(directory: Path | None = None) -> Path:
+    """Return the path of the FMI 3.0 ``AuvHeadingPlant-fmi3.fmu`` in ``directory`` (default :func:`fmu_dir`)."""
+    return (directory or fmu_dir()) / f"{PLANT_MODEL_IDENTIFIER}-fmi3.fmu"
 
 
-def controller_fmu_path(directory: Path | None = None, fmi_version: str = "2.0") -> Path:
-    """Return the path of ``AuvHeadingController.fmu`` (``fmi_version`` "3.0":
-    ``AuvHeadingController-fmi3.fmu``) in ``directory`` (default :func:`fmu_dir`)."""
-    return (directory or fmu_dir()) / fmu_file_name(CONTROLLER_MODEL_IDENTIFIER, fmi_version)
+def controller_fmu_fmi3(directory: Path | None = None) -> Path:
+    """Return the path of the FMI 3.0 ``AuvHeadingController-fmi3.fmu`` in ``directory`` (default :func:`fmu_dir`)."""
+    return (directory or fmu_dir()) / f"{CONTROLLER_MODEL_IDENTIFIER}-fmi3.fmu"
 
 
 def cargo_target_dir() -> Path:
