@@ -24,7 +24,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from auvsim import campaign, strategies
-from auvsim.cosim import ClosedLoop, CoSimResult, Experiment
+from auvsim.cosim import ClosedLoop, CoSimResult, CoSimulationError, Experiment
 from auvsim.scenarios import step_experiment
 from auvsim.slave import FmuSlave
 
@@ -226,3 +226,20 @@ def test_enumerations_by_item_name(controller_fmu3: Path, controller_fmu: Path, 
     with ClosedLoop(plant_fmu3, controller_fmu3) as loop:
         result = loop.run(experiment)
     assert {by_value[int(v)] for v in result["controller.active_strategy"]} == {"FOADRC"}
+
+
+def test_a_refused_call_names_the_fmi3_function_and_the_step(fmu3_pair: tuple[Path, Path]) -> None:
+    """A NaN reference from t = 1 s: the FMI 3.0 controller refuses
+    fmi3SetFloat64, the master says where, and a reset pair runs again."""
+
+    def reference(t: float) -> float:
+        return math.nan if t >= 1.0 else 0.1
+
+    with ClosedLoop(*fmu3_pair) as loop:
+        with pytest.raises(
+            CoSimulationError,
+            match=r"setting the controller inputs failed at step 100 \(t = 1 s\): fmi3SetFloat64 failed with status 3",
+        ):
+            loop.run(Experiment(stop_time=2.0, reference=reference))
+        after = loop.run(Experiment(stop_time=2.0, reference=0.1))
+    assert np.all(np.isfinite(after.heading))
