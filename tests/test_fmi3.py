@@ -25,6 +25,7 @@ from fmpy.validation import validate_fmu
 
 from auvsim import campaign, strategies
 from auvsim.cosim import ClosedLoop, CoSimResult, CoSimulationError, Experiment
+from auvsim.open_loop import run_plant
 from auvsim.scenarios import step_experiment
 from auvsim.slave import FmuSlave
 
@@ -243,3 +244,38 @@ def test_a_refused_call_names_the_fmi3_function_and_the_step(fmu3_pair: tuple[Pa
             loop.run(Experiment(stop_time=2.0, reference=reference))
         after = loop.run(Experiment(stop_time=2.0, reference=0.1))
     assert np.all(np.isfinite(after.heading))
+
+
+def test_open_loop_plant_is_bit_identical(plant_fmu: Path, plant_fmu3: Path) -> None:
+    """``auvsim.open_loop.run_plant`` (FmuSlave's own doStep, no master) on
+    either archive: a constant rudder under a changing sea state."""
+    outputs = ["heading", "yaw_rate", "wave_yaw_moment", "current_speed"]
+    runs = [
+        run_plant(path, outputs, 10.0, parameters={"seed": 4}, rudder_command=0.05, sea_state=((0.0, 2), (5.0, 4)))
+        for path in (plant_fmu, plant_fmu3)
+    ]
+    for name in ("time", *outputs):
+        assert np.array_equal(runs[0][name], runs[1][name]), name
+    assert np.any(runs[1]["wave_yaw_moment"] != 0.0), "the sea state reached the plant"
+
+
+def test_boolean_parameters_are_bit_identical(loops: dict[str, ClosedLoop], controller_fmu3: Path) -> None:
+    """Boolean parameters (fmi3SetBoolean with C bools) switch the ESO as in FMI 2.0."""
+    experiment, _ = step_experiment(duration=20.0, strategy="ADRC", sea_state=3, disturbance_free=False)
+    switched = dataclasses.replace(
+        experiment,
+        controller_parameters={**experiment.controller_parameters, "eso_model_assisted": False, "feed_forward": False},
+    )
+    fmi2, fmi3 = loops["2.0"].run(switched), loops["3.0"].run(switched)
+    assert_bit_identical(fmi2, fmi3, "Boolean parameters")
+    assert not np.array_equal(loops["3.0"].run(experiment)["plant.heading"], fmi3["plant.heading"])
+    with FmuSlave(controller_fmu3) as controller:
+        assert controller.get_values(["eso_model_assisted", "eso_nonlinear"]) == {
+            "eso_model_assisted": True,
+            "eso_nonlinear": False,
+        }
+        controller.set_values({"eso_model_assisted": False, "eso_nonlinear": True})
+        assert controller.get_values(["eso_model_assisted", "eso_nonlinear"]) == {
+            "eso_model_assisted": False,
+            "eso_nonlinear": True,
+        }
