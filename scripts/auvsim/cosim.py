@@ -368,7 +368,8 @@ class Experiment:
         reference: heading reference, a callable ``t -> rad`` or a constant (rad).
         sea_state: ``(time, code)`` schedule for the plant (and the controller).
         plant_parameters: plant parameters/start values by variable name
-            (e.g. ``initial_heading``, ``seed``).
+            (e.g. ``initial_heading``, ``seed``; an FMI 3.0 array variable
+            such as ``significant_wave_height_per_code`` takes a sequence).
         controller_parameters: controller parameters by variable name
             (e.g. ``strategy``).
         controller_knows_sea_state: feed the schedule to the controller's
@@ -472,7 +473,7 @@ class ClosedLoop:
     """The plant and controller FMUs loaded, instantiated and wired.
 
     Use as a context manager; :meth:`run` may be called repeatedly, with an
-    ``fmi2Reset`` of both instances before every run but the first.
+    ``fmi2Reset`` / ``fmi3Reset`` of both instances before every run but the first.
 
     Attributes:
         loop: the stepping loop asked for (``"compiled"`` or ``"python"``).
@@ -592,7 +593,7 @@ class ClosedLoop:
         return _CompiledLoop(library, self.plant, self.controller, blocks, self._i_measured, self._i_rudder)
 
     def reset(self) -> None:
-        """``fmi2Reset`` both instances (back to Instantiated, start values restored)."""
+        """Reset both instances (``fmi2Reset`` / ``fmi3Reset``: back to Instantiated, start values restored)."""
         self.plant.reset()
         self.controller.reset()
 
@@ -701,7 +702,7 @@ class ClosedLoop:
             p.exit_initialization_mode()
             c.exit_initialization_mode()
         except FMICallException as exc:
-            raise CoSimulationError(f"fmi2ExitInitializationMode failed: {exc}") from exc
+            raise CoSimulationError(f"exiting Initialization Mode failed: {exc}") from exc
 
     def _exchange(self, reference: float, sea_state: int, controller_sea_state: int) -> None:
         """One Gauss-Seidel exchange at a communication point (steps 1-4 of the loop)."""
