@@ -2,10 +2,9 @@
 
 The FMUs are looked up in ``build/fmu`` (or ``$AUV_FMU_DIR``).  If one is
 missing the depending tests FAIL with the command that builds them: a green
-run must mean the FMUs were exercised.  The FMI 3.0 archives
-(``<id>-fmi3.fmu``, fixtures ``plant_fmu3``, ``controller_fmu3``,
-``fmu3_pair``) are the exception: while the packager does not write them yet
-their tests are SKIPPED, with the path and the build command.
+run must mean the FMUs were exercised.  The same holds for the FMI 3.0
+archives the packager writes beside them (``<id>-fmi3.fmu``, fixtures
+``plant_fmu3``, ``controller_fmu3``, ``fmu3_pair``).
 
 Tiers: every test that asks for an FMU fixture (directly or through another
 fixture) is marked ``fmu``; the rest are the fast tier, which needs no FMU
@@ -81,25 +80,16 @@ def fmu_pair(plant_fmu: Path, controller_fmu: Path) -> tuple[Path, Path]:
     return plant_fmu, controller_fmu
 
 
-def _require_fmi3(path: Path) -> Path:
-    if not path.is_file():
-        pytest.skip(
-            f"FMI 3.0 FMU not found: {path} (the packager writes <id>-fmi3.fmu beside <id>.fmu; "
-            f"build from the repository root: {BUILD_COMMAND})"
-        )
-    return path
-
-
 @pytest.fixture(scope="session")
 def plant_fmu3() -> Path:
-    """Path of the built ``AuvHeadingPlant-fmi3.fmu`` (skips if missing)."""
-    return _require_fmi3(plant_fmu_fmi3())
+    """Path of the built FMI 3.0 ``AuvHeadingPlant-fmi3.fmu``."""
+    return _require(plant_fmu_fmi3())
 
 
 @pytest.fixture(scope="session")
 def controller_fmu3() -> Path:
-    """Path of the built ``AuvHeadingController-fmi3.fmu`` (skips if missing)."""
-    return _require_fmi3(controller_fmu_fmi3())
+    """Path of the built FMI 3.0 ``AuvHeadingController-fmi3.fmu``."""
+    return _require(controller_fmu_fmi3())
 
 
 @pytest.fixture(scope="session")

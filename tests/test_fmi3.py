@@ -6,8 +6,8 @@ Python equals its FMI 2.0 scalars, and the enumerations read by item name.
 
 Both versions are the same binary and the same model code, loaded in the same
 process, so the trajectories must be identical to the bit (``np.array_equal``
-and the bytes), not close.  The FMI 3.0 tests skip while the archives are
-not built (tests/conftest.py); the FMI 2.0 ones they are compared with fail.
+and the bytes), not close.  Without the built archives the tests fail with
+the build command (tests/conftest.py).
 """
 
 from __future__ import annotations
