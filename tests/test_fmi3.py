@@ -279,3 +279,18 @@ def test_boolean_parameters_are_bit_identical(loops: dict[str, ClosedLoop], cont
             "eso_model_assisted": False,
             "eso_nonlinear": True,
         }
+
+
+def test_independent_variable_time(plant_fmu3: Path) -> None:
+    """FMI 3.0 declares ``time`` (causality independent): readable as the FMU
+    time through the slave, never settable."""
+    with FmuSlave(plant_fmu3) as plant:
+        assert plant.variable("time").causality == "independent"
+        plant.setup_experiment(0.0, None)
+        plant.enter_initialization_mode()
+        plant.exit_initialization_mode()
+        for k in range(3):
+            plant.do_step(k * 0.01, 0.01)
+        assert plant.get_values(["time"])["time"] == pytest.approx(0.03, abs=1e-12)
+        with pytest.raises(FMICallException, match="fmi3SetFloat64"):
+            plant.set_values({"time": 1.0})
