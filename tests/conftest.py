@@ -2,7 +2,9 @@
 
 The FMUs are looked up in ``build/fmu`` (or ``$AUV_FMU_DIR``).  If one is
 missing the depending tests FAIL with the command that builds them: a green
-run must mean the FMUs were exercised.
+run must mean the FMUs were exercised.  The same holds for the FMI 3.0
+archives the packager writes beside them (``<id>-fmi3.fmu``, fixtures
+``plant_fmu3``, ``controller_fmu3``, ``fmu3_pair``).
 
 Tiers: every test that asks for an FMU fixture (directly or through another
 fixture) is marked ``fmu``; the rest are the fast tier, which needs no FMU
@@ -19,14 +21,32 @@ from pathlib import Path
 
 import pytest
 
-from auvsim.paths import BUILD_COMMAND, controller_fmu_path, plant_fmu_path, repo_root
+from auvsim.paths import (
+    BUILD_COMMAND,
+    controller_fmu_fmi3,
+    controller_fmu_path,
+    plant_fmu_fmi3,
+    plant_fmu_path,
+    repo_root,
+)
 
 #: The second vendor's plant: a pythonfmu Nomoto model (interop/plant_swap/).
 NOMOTO_SOURCE = repo_root() / "interop" / "plant_swap" / "NomotoHeadingPlant.py"
 
 
 #: The fixtures that hand out a built FMU: a test using any of them is in the FMU tier.
-FMU_FIXTURES: frozenset[str] = frozenset({"plant_fmu", "controller_fmu", "fmu_pair", "nomoto_fmu", "faulty_fmu"})
+FMU_FIXTURES: frozenset[str] = frozenset(
+    {
+        "plant_fmu",
+        "controller_fmu",
+        "fmu_pair",
+        "nomoto_fmu",
+        "plant_fmu3",
+        "controller_fmu3",
+        "fmu3_pair",
+        "faulty_fmu",
+    }
+)
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -67,6 +87,24 @@ def controller_fmu() -> Path:
 def fmu_pair(plant_fmu: Path, controller_fmu: Path) -> tuple[Path, Path]:
     """``(plant, controller)`` paths, for the closed-loop tests."""
     return plant_fmu, controller_fmu
+
+
+@pytest.fixture(scope="session")
+def plant_fmu3() -> Path:
+    """Path of the built FMI 3.0 ``AuvHeadingPlant-fmi3.fmu``."""
+    return _require(plant_fmu_fmi3())
+
+
+@pytest.fixture(scope="session")
+def controller_fmu3() -> Path:
+    """Path of the built FMI 3.0 ``AuvHeadingController-fmi3.fmu``."""
+    return _require(controller_fmu_fmi3())
+
+
+@pytest.fixture(scope="session")
+def fmu3_pair(plant_fmu3: Path, controller_fmu3: Path) -> tuple[Path, Path]:
+    """``(plant, controller)`` paths of the FMI 3.0 archives, for the closed-loop tests."""
+    return plant_fmu3, controller_fmu3
 
 
 @pytest.fixture(scope="session")
