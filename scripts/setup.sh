@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Shared setup for the README commands: a local Python venv with the pinned
-# requirements, both .fmu files built by the Rust packager, and the compiled
-# stepping loop of the co-simulation master (cosim-loop: libcosim_loop.so in
-# cargo's target directory, $CARGO_TARGET_DIR if set).
+# requirements, the .fmu files built by the Rust packager, and the compiled
+# co-simulation engine (cosim-engine: libcosim_engine.so in cargo's target
+# directory, $CARGO_TARGET_DIR if set).
 # Usage: source scripts/setup.sh   (defines PYTHON and FMU_DIR, builds everything)
 set -euo pipefail
 
@@ -39,5 +39,5 @@ fi
 echo "setup: building the FMUs"
 (cd "$ROOT" && cargo run --quiet --release -p fmu-build -- --out "$FMU_DIR")
 
-echo "setup: building the compiled co-simulation loop"
-(cd "$ROOT" && cargo build --quiet --release -p cosim-loop)
+echo "setup: building the co-simulation engine"
+(cd "$ROOT" && cargo build --quiet --release -p cosim-engine)

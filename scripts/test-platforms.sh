@@ -39,4 +39,4 @@ RUSTC="$WIN64_RUSTC" RUSTC_BOOTSTRAP=1 \
 echo "== FMPy on the release FMUs"
 AUV_FMU_DIR="$RELEASE_DIR" AUV_PORTABLE_FMUS=1 "$PYTHON" -m pytest -q \
     tests/test_fmu_archives.py tests/test_fmus.py tests/test_controller_strategies.py \
-    tests/test_importer_patterns.py tests/test_compiled_loop.py
+    tests/test_importer_patterns.py tests/test_engine.py::test_every_paper_campaign_scenario_is_bit_identical

@@ -49,7 +49,7 @@ def assert_bit_identical(python: CoSimResult, engine: CoSimResult, what: str) ->
 
 def compare(fmu_pair: tuple[Path, Path], experiments: list[tuple[str, Experiment]], **kwargs: object) -> None:
     """Run every experiment back to back (fmi2Reset between runs) on both masters."""
-    with ClosedLoop(*fmu_pair, loop="python", **kwargs) as python, EngineLoop(*fmu_pair, **kwargs) as engine:
+    with ClosedLoop(*fmu_pair, **kwargs) as python, EngineLoop(*fmu_pair, **kwargs) as engine:
         for what, experiment in experiments:
             assert_bit_identical(python.run(experiment), engine.run(experiment), what)
 

@@ -130,10 +130,9 @@ def loops(fmu_pair: tuple[Path, Path], fmu3_pair: tuple[Path, Path]) -> Iterator
             loop.close()
 
 
-def test_fmi3_pair_runs_on_the_python_loop(loops: dict[str, ClosedLoop]) -> None:
+def test_fmi3_pair_is_driven_through_fmi3(loops: dict[str, ClosedLoop]) -> None:
     assert loops["3.0"].plant.fmi_version == loops["3.0"].controller.fmi_version == "3.0"
-    assert "FMI 2.0 FMUs only" in loops["3.0"].compiled_unavailable
-    assert loops["2.0"].compiled_unavailable == ""
+    assert loops["2.0"].plant.fmi_version == "2.0"
 
 
 def test_fused_scenario_is_bit_identical(loops: dict[str, ClosedLoop]) -> None:
@@ -141,12 +140,10 @@ def test_fused_scenario_is_bit_identical(loops: dict[str, ClosedLoop]) -> None:
     the FMI 3.0 pair and both mixed pairs."""
     experiment = campaign.experiment(campaign.Case("fused", "fusion"), seed=1)
     reference = loops["2.0"].run(experiment)
-    assert loops["2.0"].last_loop == "compiled"
     assert set(np.unique(reference["plant.sea_state"])) == {1, 3, 4}
     assert len(np.unique(reference["controller.active_strategy"])) > 1, "the fusion switched"
     for name in ("3.0", "3.0 plant + 2.0 controller", "2.0 plant + 3.0 controller"):
         result = loops[name].run(experiment)
-        assert loops[name].last_loop == "python"
         assert_bit_identical(reference, result, name)
 
 

@@ -73,30 +73,17 @@ headings are checked against the declared convention.  The default map is the
 identity on ``AuvHeadingPlant``: then nothing is converted and the loop is
 exactly the one described above.
 
-Compiled loop
--------------
+Compiled engine
+---------------
 Made from Python through ctypes, the ten-odd FMI calls of a step cost far
-more than the FMUs' own work.  By default :class:`ClosedLoop` therefore runs
-the stepping loop (steps 1-6 above, ``k = 0 .. N``) in the ``cosim-loop``
-crate (``libcosim_loop.so``, built by ``scripts/setup.sh``): the master hands
-it the C functions of both FMUs as FMPy loaded them, the value references and
-buffers of every value block, the per-step reference and sea-state series
-and the record buffers, and it makes the same calls in the same order with
-the same values, so the results are bit-identical to the Python loop
-(:meth:`ClosedLoop._loop`, which stays the reference).  Parameters, the
-initialization exchange and everything after the loop stay in Python.  The
-Python loop runs instead when asked for (``loop="python"``), when the
-connection map converts units (the compiled loop only copies values), or
-when either FMU is not an FMI 2.0 FMU (the library makes ``fmi2*`` calls),
-or when the library is missing or does not match (unless the environment
-variable ``AUV_REQUIRE_COMPILED_LOOP=1`` makes that an error);
-:attr:`ClosedLoop.last_loop` says which one ran.
+more than the FMUs' own work.  :class:`ClosedLoop` is the reference master;
+campaigns run the same coupling in the compiled engine
+(:class:`auvsim.engine.EngineLoop`, the ``cosim-engine`` crate), whose
+results are bit-identical to it.
 """
 
 from __future__ import annotations
 
-import ctypes
-import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -110,7 +97,7 @@ from .connection_map import (
     HeadingConvention,
     resolve_connection_map,
 )
-from .paths import COSIM_LOOP_BUILD_COMMAND, controller_fmu_path, cosim_loop_library_path, plant_fmu_path
+from .paths import controller_fmu_path, plant_fmu_path
 from .profiles import (
     SEA_STATE_UNKNOWN,
     ReferenceProfile,
@@ -140,14 +127,6 @@ PLANT_PREFIX = "plant."
 CONTROLLER_PREFIX = "controller."
 
 
-#: The stepping loops :class:`ClosedLoop` can run (``loop=``).
-LOOPS: tuple[str, ...] = ("compiled", "python")
-
-#: Environment variable: ``1`` makes a missing or mismatched compiled loop
-#: library an error of :class:`ClosedLoop` instead of a fall-back to Python.
-REQUIRE_COMPILED_LOOP_ENV: str = "AUV_REQUIRE_COMPILED_LOOP"
-
-
 class CoSimulationError(RuntimeError):
     """An FMI call failed during a run; the message says which and when.
 
@@ -164,210 +143,6 @@ class CoSimulationError(RuntimeError):
     def __reduce__(self) -> tuple[object, ...]:
         # Keep time and step when a campaign's worker sends the error back.
         return (type(self), (str(self), self.time, self.step))
-
-
-# ------------------------------------------------------------ compiled loop
-# ctypes mirrors of the structs of cosim-loop/src/lib.rs (same field order;
-# the sizes are checked against the library's when it is loaded).
-
-#: ``cosim_loop_abi_version()`` this module was written against.
-_COMPILED_ABI_VERSION = 1
-_RUN_COMPLETED, _RUN_FAILED, _RUN_INVALID_ARGUMENTS = 0, 1, -1
-
-#: ``LoopOutcome.phase`` codes: the phases the Python loop names.
-_COMPILED_PHASES = {
-    1: "reading the plant outputs",
-    2: "setting the controller inputs",
-    3: "reading the controller outputs",
-    4: "setting the plant inputs",
-    5: "controller fmi2DoStep",
-    6: "plant fmi2DoStep",
-}
-#: ``LoopOutcome.function`` codes: the names FMICallException reports.
-_COMPILED_FUNCTIONS = {
-    1: "fmi2GetReal",
-    2: "fmi2GetInteger",
-    3: "fmi2GetBoolean",
-    4: "fmi2SetReal",
-    5: "fmi2SetInteger",
-    6: "fmi2DoStep",
-}
-#: The Fmu struct's function fields and the C functions they hold.
-_COMPILED_FUNCTION_FIELDS = (
-    ("get_real", "fmi2GetReal"),
-    ("get_integer", "fmi2GetInteger"),
-    ("get_boolean", "fmi2GetBoolean"),
-    ("set_real", "fmi2SetReal"),
-    ("set_integer", "fmi2SetInteger"),
-    ("do_step", "fmi2DoStep"),
-)
-#: The LoopArgs struct's blocks.
-_COMPILED_BLOCKS = (
-    "plant_out_real",
-    "plant_out_integer",
-    "plant_out_boolean",
-    "controller_out_real",
-    "controller_out_integer",
-    "controller_out_boolean",
-    "plant_in_real",
-    "plant_in_integer",
-    "controller_in_real",
-    "controller_in_integer",
-)
-
-
-class _CFmu(ctypes.Structure):
-    _fields_ = [("component", ctypes.c_void_p)] + [(f, ctypes.c_void_p) for f, _ in _COMPILED_FUNCTION_FIELDS]
-
-
-class _CBlock(ctypes.Structure):
-    _fields_ = [
-        ("vr", ctypes.c_void_p),
-        ("values", ctypes.c_void_p),
-        ("len", ctypes.c_size_t),
-        ("record", ctypes.c_void_p),
-    ]
-
-
-class _CLoopArgs(ctypes.Structure):
-    _fields_ = (
-        [("plant", _CFmu), ("controller", _CFmu)]
-        + [(name, _CBlock) for name in _COMPILED_BLOCKS]
-        + [
-            ("i_measured", ctypes.c_size_t),
-            ("i_rudder", ctypes.c_size_t),
-            ("reference", ctypes.c_void_p),
-            ("sea_state", ctypes.c_void_p),
-            ("controller_sea_state", ctypes.c_void_p),
-            ("t0", ctypes.c_double),
-            ("h", ctypes.c_double),
-            ("n", ctypes.c_size_t),
-            ("int_inputs_set", ctypes.c_int),
-        ]
-    )
-
-
-class _CLoopOutcome(ctypes.Structure):
-    _fields_ = [
-        ("step", ctypes.c_size_t),
-        ("phase", ctypes.c_int),
-        ("function", ctypes.c_int),
-        ("status", ctypes.c_int),
-        ("int_inputs_set", ctypes.c_int),
-    ]
-
-
-#: Loaded compiled-loop libraries by path (one load per process).
-_COMPILED_LIBRARIES: dict[Path, ctypes.CDLL] = {}
-
-
-def compiled_loop_library() -> tuple[ctypes.CDLL | None, str]:
-    """The compiled loop library (:func:`auvsim.paths.cosim_loop_library_path`),
-    loaded once per process, or None and why it cannot be used."""
-    path = cosim_loop_library_path()
-    library = _COMPILED_LIBRARIES.get(path)
-    if library is not None:
-        return library, ""
-    if not path.is_file():
-        return None, f"{path} not found (build it with: {COSIM_LOOP_BUILD_COMMAND})"
-    try:
-        library = ctypes.CDLL(str(path))
-        for name in ("cosim_loop_abi_version", "cosim_loop_args_size", "cosim_loop_outcome_size"):
-            getattr(library, name).argtypes = []
-        library.cosim_loop_abi_version.restype = ctypes.c_uint32
-        library.cosim_loop_args_size.restype = ctypes.c_size_t
-        library.cosim_loop_outcome_size.restype = ctypes.c_size_t
-        library.cosim_loop_run.argtypes = [ctypes.POINTER(_CLoopArgs), ctypes.POINTER(_CLoopOutcome)]
-        library.cosim_loop_run.restype = ctypes.c_int
-    except (OSError, AttributeError) as exc:
-        return None, f"{path} cannot be loaded: {exc}"
-    layout = (library.cosim_loop_abi_version(), library.cosim_loop_args_size(), library.cosim_loop_outcome_size())
-    expected = (_COMPILED_ABI_VERSION, ctypes.sizeof(_CLoopArgs), ctypes.sizeof(_CLoopOutcome))
-    if layout != expected:
-        return None, (
-            f"{path} has ABI version/struct sizes {layout}, this master expects {expected} "
-            f"(rebuild it with: {COSIM_LOOP_BUILD_COMMAND})"
-        )
-    _COMPILED_LIBRARIES[path] = library
-    return library, ""
-
-
-class _CompiledLoop:
-    """The arguments of ``cosim_loop_run`` for one :class:`ClosedLoop`: the
-    functions, components and value blocks resolved once; the per-run series
-    and records filled in by :meth:`run`."""
-
-    def __init__(
-        self,
-        library: ctypes.CDLL,
-        plant: FmuSlave,
-        controller: FmuSlave,
-        blocks: Mapping[str, ValueBlock],
-        i_measured: int,
-        i_rudder: int,
-    ) -> None:
-        self._run = library.cosim_loop_run
-        self.args = _CLoopArgs()
-        for field_name, slave in (("plant", plant), ("controller", controller)):
-            fmu = getattr(self.args, field_name)
-            fmu.component = slave.component_pointer.value
-            for function_field, function in _COMPILED_FUNCTION_FIELDS:
-                setattr(fmu, function_field, ctypes.cast(slave.raw_function(function), ctypes.c_void_p).value)
-        # Value references as C arrays (kept alive here); the value buffers are
-        # the blocks' own, so the Python side sees every value the loop exchanged.
-        self._value_references: list[np.ndarray] = []
-        self._blocks: list[tuple[ValueBlock, _CBlock]] = []
-        for name in _COMPILED_BLOCKS:
-            block, cblock = blocks[name], getattr(self.args, name)
-            vr = np.array(block.value_references, dtype=np.uint32).reshape(-1)
-            self._value_references.append(vr)
-            cblock.vr = vr.ctypes.data
-            cblock.values = block.array.ctypes.data
-            cblock.len = block.size
-            self._blocks.append((block, cblock))
-        self.args.i_measured = i_measured
-        self.args.i_rudder = i_rudder
-
-    def run(
-        self,
-        n: int,
-        t0: float,
-        h: float,
-        reference: np.ndarray,
-        sea_state: np.ndarray,
-        controller_sea_state: np.ndarray,
-        records: Mapping[int, np.ndarray],
-        int_inputs_set: bool,
-    ) -> tuple[int, _CLoopOutcome]:
-        """Call ``cosim_loop_run``; ``records`` maps ``id(block)`` to its record."""
-        args = self.args
-        series = (
-            np.ascontiguousarray(reference, dtype=np.float64),
-            np.ascontiguousarray(sea_state, dtype=np.int32),
-            np.ascontiguousarray(controller_sea_state, dtype=np.int32),
-        )
-        if any(len(s) != n + 1 for s in series):
-            raise ValueError(f"the per-step series must have {n + 1} elements")
-        args.reference, args.sea_state, args.controller_sea_state = (s.ctypes.data for s in series)
-        for block, cblock in self._blocks:
-            record = records.get(id(block))
-            if record is not None and block.size:
-                if record.shape != (n + 1, block.size) or record.dtype != block.dtype or not record.flags.c_contiguous:
-                    raise ValueError(f"record of {block.names} has the wrong shape or type")
-                cblock.record = record.ctypes.data
-            else:
-                cblock.record = None
-        args.t0, args.h, args.n = t0, h, n
-        args.int_inputs_set = 1 if int_inputs_set else 0
-        outcome = _CLoopOutcome()
-        try:
-            code = self._run(ctypes.byref(args), ctypes.byref(outcome))
-        finally:
-            # No pointer into this run's arrays outlives it.
-            args.reference = args.sea_state = args.controller_sea_state = None
-            for _, cblock in self._blocks:
-                cblock.record = None
-        return code, outcome
 
 
 @dataclass(frozen=True)
@@ -511,7 +286,7 @@ def run_series(experiment: Experiment) -> RunSeries:
 
 def parameter_groups(
     experiment: Experiment, cmap: ConnectionMap, plant_variables: Mapping[str, object]
-) -> list[tuple[str, Mapping[str, ScalarValue]]]:
+) -> list[tuple[str, Mapping[str, Value]]]:
     """The parameter groups of a run in the order they are set, each with
     ``"plant"`` or ``"controller"``: the map's fixed parameters, the
     parameters applied only if the plant declares them, the plant's, the
@@ -572,11 +347,6 @@ class ClosedLoop:
 
     Use as a context manager; :meth:`run` may be called repeatedly, with an
     ``fmi2Reset`` / ``fmi3Reset`` of both instances before every run but the first.
-
-    Attributes:
-        loop: the stepping loop asked for (``"compiled"`` or ``"python"``).
-        last_loop: the loop the last :meth:`run` used (None before the first).
-        compiled_unavailable: why the compiled loop is not used ("" if it is).
     """
 
     def __init__(
@@ -585,8 +355,6 @@ class ClosedLoop:
         controller_fmu: str | Path | None = None,
         logging_on: bool = False,
         connection_map: ConnectionMap | str | Path | None = None,
-        *,
-        loop: str = "compiled",
     ) -> None:
         """Load and instantiate both FMUs (``.fmu`` files or extracted directories).
 
@@ -595,16 +363,7 @@ class ClosedLoop:
         (a :class:`~auvsim.connection_map.ConnectionMap` or the path of a map
         file); default: the identity map of ``AuvHeadingPlant``.  It is
         checked against the plant's modelDescription before anything runs.
-        ``loop``: ``"compiled"`` (default) steps in ``libcosim_loop.so`` if the
-        library is there and the map converts nothing, else in Python;
-        ``"python"``: always the Python loop.  Both give bit-identical results.
         """
-        if loop not in LOOPS:
-            raise ValueError(f"loop must be one of {LOOPS}, got {loop!r}")
-        self.loop: str = loop
-        self.last_loop: str | None = None
-        self.compiled_unavailable: str = ""
-        self._compiled: _CompiledLoop | None = None
         self.connection_map: ConnectionMap = resolve_connection_map(connection_map)
         self.plant = FmuSlave(plant_fmu or plant_fmu_path(), "plant", logging_on)
         try:
@@ -614,7 +373,6 @@ class ClosedLoop:
             raise
         try:
             self._wire()
-            self._compiled = self._prepare_compiled_loop()
         except BaseException:
             self.close()
             raise
@@ -654,42 +412,6 @@ class ClosedLoop:
             (PLANT_PREFIX, b) for b in (self._p_in_real, self._p_in_int, *self._p_out)
         ] + [(CONTROLLER_PREFIX, b) for b in (self._c_in_real, self._c_in_int, *self._c_out)]
 
-    def _prepare_compiled_loop(self) -> _CompiledLoop | None:
-        """The compiled loop's arguments, or None (and :attr:`compiled_unavailable` says why)."""
-        if self.loop != "compiled":
-            self.compiled_unavailable = "the Python loop was asked for"
-            return None
-        if self._convert:
-            # The compiled loop only copies the coupled values.
-            self.compiled_unavailable = "the connection map converts the coupled signals"
-            return None
-        versions = (self.plant.fmi_version, self.controller.fmi_version)
-        if versions != ("2.0", "2.0"):
-            # Its Fmu struct holds fmi2 function pointers with their signatures.
-            self.compiled_unavailable = (
-                f"the compiled loop drives FMI 2.0 FMUs only (plant FMI {versions[0]}, controller FMI {versions[1]})"
-            )
-            return None
-        library, reason = compiled_loop_library()
-        if library is None:
-            if os.environ.get(REQUIRE_COMPILED_LOOP_ENV, "") not in ("", "0"):
-                raise RuntimeError(f"{REQUIRE_COMPILED_LOOP_ENV} is set but the compiled loop is unavailable: {reason}")
-            self.compiled_unavailable = reason
-            return None
-        blocks = {
-            "plant_out_real": self._p_out[0],
-            "plant_out_integer": self._p_out[1],
-            "plant_out_boolean": self._p_out[2],
-            "controller_out_real": self._c_out[0],
-            "controller_out_integer": self._c_out[1],
-            "controller_out_boolean": self._c_out[2],
-            "plant_in_real": self._p_in_real,
-            "plant_in_integer": self._p_in_int,
-            "controller_in_real": self._c_in_real,
-            "controller_in_integer": self._c_in_int,
-        }
-        return _CompiledLoop(library, self.plant, self.controller, blocks, self._i_measured, self._i_rudder)
-
     def reset(self) -> None:
         """Reset both instances (``fmi2Reset`` / ``fmi3Reset``: back to Instantiated, start values restored)."""
         self.plant.reset()
@@ -709,12 +431,7 @@ class ClosedLoop:
         records = [np.empty((n + 1, b.size), dtype=b.dtype) for _, b in self._recorded]
         try:
             self._initialize(experiment, reference[0], int(sea_state[0]), int(controller_sea_state[0]))
-            if self._compiled is not None:
-                self.last_loop = "compiled"
-                self._compiled_loop(n, t0, h, reference, sea_state, controller_sea_state, records)
-            else:
-                self.last_loop = "python"
-                self._loop(n, t0, h, reference, sea_state, controller_sea_state, records)
+            self._loop(n, t0, h, reference, sea_state, controller_sea_state, records)
         finally:
             for slave in (self.controller, self.plant):
                 if slave.is_initialized:
@@ -827,32 +544,6 @@ class ClosedLoop:
         except FMICallException as exc:
             raise CoSimulationError(f"{self._phase} failed at step {k} (t = {t0 + k * h:.6g} s): {exc}") from exc
 
-    def _compiled_loop(
-        self,
-        n: int,
-        t0: float,
-        h: float,
-        reference: np.ndarray,
-        sea_state: np.ndarray,
-        controller_sea_state: np.ndarray,
-        records: list[np.ndarray],
-    ) -> None:
-        """:meth:`_loop` in ``libcosim_loop.so``: the same calls, values, records and errors."""
-        assert self._compiled is not None
-        by_block = {id(b): rec for rec, (_, b) in zip(records, self._recorded)}
-        code, outcome = self._compiled.run(
-            n, t0, h, reference, sea_state, controller_sea_state, by_block, self._int_inputs_set
-        )
-        self._int_inputs_set = bool(outcome.int_inputs_set)
-        if code == _RUN_COMPLETED:
-            return
-        if code != _RUN_FAILED:
-            raise RuntimeError(f"cosim_loop_run refused its arguments (code {code})")
-        k = int(outcome.step)
-        self._phase = _COMPILED_PHASES[outcome.phase]
-        exc = FMICallException(function=_COMPILED_FUNCTIONS[outcome.function], status=outcome.status)
-        raise CoSimulationError(f"{self._phase} failed at step {k} (t = {t0 + k * h:.6g} s): {exc}") from exc
-
     def close(self) -> None:
         """Terminate (if needed) and free both instances; always frees both."""
         try:
@@ -873,15 +564,13 @@ def simulate_closed_loop(
     controller_fmu: str | Path | None = None,
     logging_on: bool = False,
     connection_map: ConnectionMap | str | Path | None = None,
-    *,
-    loop: str = "compiled",
 ) -> CoSimResult:
     """Load both FMUs, run ``experiment`` once, terminate and free (in a finally block).
 
-    ``connection_map``, ``loop``: see :class:`ClosedLoop` (default: identity
-    on ``AuvHeadingPlant``, the compiled loop).
+    ``connection_map``: see :class:`ClosedLoop` (default: identity on
+    ``AuvHeadingPlant``).
     """
-    closed_loop = ClosedLoop(plant_fmu, controller_fmu, logging_on, connection_map, loop=loop)
+    closed_loop = ClosedLoop(plant_fmu, controller_fmu, logging_on, connection_map)
     try:
         return closed_loop.run(experiment)
     finally:

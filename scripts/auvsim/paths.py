@@ -2,9 +2,9 @@
 
 Every path is derived from this file's location, so the scripts work from any
 current working directory.  ``AUV_FMU_DIR`` and ``AUV_RESULTS_DIR`` override the
-defaults (useful in CI, or to test FMUs built elsewhere); the compiled
-co-simulation loop is looked up in cargo's target directory
-(``CARGO_TARGET_DIR`` if set, as cargo does).
+defaults (useful in CI, or to test FMUs built elsewhere); the co-simulation
+engine is looked up in cargo's target directory (``CARGO_TARGET_DIR`` if
+set, as cargo does).
 """
 
 from __future__ import annotations
@@ -15,9 +15,6 @@ from pathlib import Path
 
 #: The command that builds and packages both FMUs into :func:`fmu_dir`.
 BUILD_COMMAND: str = "cargo run --release -p fmu-build"
-
-#: The command that builds the compiled co-simulation loop (:func:`cosim_loop_library_path`).
-COSIM_LOOP_BUILD_COMMAND: str = "cargo build --release -p cosim-loop"
 
 #: The command that builds the co-simulation engine (:func:`engine_library_path`).
 ENGINE_BUILD_COMMAND: str = "cargo build --release -p cosim-engine"
@@ -65,18 +62,6 @@ def cargo_target_dir() -> Path:
     current directory, as cargo reads it) or ``target/`` in the repository."""
     override = os.environ.get("CARGO_TARGET_DIR")
     return Path(override).resolve() if override else repo_root() / "target"
-
-
-def cosim_loop_library_path() -> Path:
-    """Return the path of the compiled co-simulation loop built by
-    :data:`COSIM_LOOP_BUILD_COMMAND` (``target/release/libcosim_loop.so`` on Linux)."""
-    if sys.platform == "win32":
-        name = "cosim_loop.dll"
-    elif sys.platform == "darwin":
-        name = "libcosim_loop.dylib"
-    else:
-        name = "libcosim_loop.so"
-    return cargo_target_dir() / "release" / name
 
 
 #: Environment variable: the engine library to load instead of the build's

@@ -1,34 +1,30 @@
-"""Benchmark of the Python co-simulation master on the fused 36 s scenario.
+"""Benchmark of the two co-simulation masters on the fused 36 s scenario.
 
-``python scripts/bench_master.py [--runs N] [--strategy fusion] [--loop compiled|python] [--json PATH]``
+``python scripts/bench_master.py [--runs N] [--strategy fusion] [--cpu K] [--breakdown] [--json PATH]``
 
-Times ``ClosedLoop.run(experiment(Case("fused", strategy), seed))`` (3600
-communication steps of 0.01 s, both FMUs loaded once, ``fmi2Reset`` between
-runs, as the Monte Carlo workers do) with the chosen stepping loop:
-``compiled`` (default; the loop of ``libcosim_loop.so``, ``cosim-loop/``) or
-``python`` (``ClosedLoop._loop``).  For the Python loop it also splits the
-wall time of a run into
+Times ``run(experiment(Case("fused", strategy), seed))`` (3600 communication
+steps of 0.01 s, both FMUs loaded once, ``fmi2Reset`` between runs, as the
+campaign workers do) in one process pinned to one core, back to back:
 
-* the FMI calls: in the loop the C functions the master calls directly
-  (``fmi2DoStep`` and the value blocks' ``fmi2Get*``/``fmi2Set*``: ctypes
-  plus the FMU's native code), around it FMPy's methods (parameters, life
-  cycle), and
-* the master overhead: wall time minus the FMI calls (the loop, the
-  exchange, recording, building the result).
+1. the Python master (:class:`auvsim.cosim.ClosedLoop`, the reference);
+2. the compiled engine (:class:`auvsim.engine.EngineLoop`);
+3. the engine again, timing every FMI call it makes (the sum of the time
+   inside the calls is the FMUs' own cost of the run): the engine's cost is
+   that run's wall time over its FMUs' time.
 
-Two passes of ``N`` runs each: uninstrumented (the wall time), and with every
-FMI call wrapped in a ``perf_counter`` accumulator (the timers' own cost per
-call is measured and subtracted). The instrumentation lives in this script
-only and wraps the Python-side callables, so this breakdown applies to the
-Python loop only: the compiled loop calls the FMUs from native code, out of
-the timers' sight, and gets the wall time alone. The native cost of one
-``fmi2DoStep`` is what ``cargo bench`` reports (docs/performance.md).
+It prints the figures and the two targets: the engine's run within 1.5 x its
+FMUs' time, and at least 5 x the Python master's throughput. With
+``--breakdown`` a fourth pass splits the Python master's run into its FMI
+calls (through ctypes and FMPy) and its own overhead, with every call
+wrapped in a ``perf_counter`` accumulator (the timers' cost is measured and
+subtracted).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -41,8 +37,13 @@ from typing import Any
 from auvsim import strategies
 from auvsim.campaign import Case, experiment
 from auvsim.cosim import ClosedLoop
+from auvsim.engine import EngineLoop
 from auvsim.paths import controller_fmu_path, plant_fmu_path
 from auvsim.slave import ValueBlock
+
+#: Targets: the engine's run over its FMUs' time, and its speed-up over the Python master.
+MAX_ENGINE_OVERHEAD: float = 1.5
+MIN_SPEED_UP: float = 5.0
 
 
 #: The value types of the ``fmi2Get*``/``fmi2Set*`` and ``fmi3Get*``/``fmi3Set*`` functions.
@@ -154,9 +155,10 @@ def timer_inflation(n: int = 200_000) -> float:
 
 
 def time_runs(
-    loop: ClosedLoop, strategy: str, seeds: Sequence[int], timer: CallTimer | None = None
+    loop: ClosedLoop | EngineLoop, strategy: str, seeds: Sequence[int], timer: CallTimer | None = None
 ) -> tuple[list[float], list[dict[str, float]], list[dict[str, int]]]:
-    """Wall seconds of each run and, with a timer, its per-key seconds and calls."""
+    """Wall seconds of each run and, with a timer, its per-key seconds and
+    calls (an engine that measures reports its FMI time as ``fmu``)."""
     walls, seconds, calls = [], [], []
     for seed in seeds:
         exp = experiment(Case("fused", strategy), seed)
@@ -168,6 +170,9 @@ def time_runs(
         if timer is not None:
             seconds.append(dict(timer.seconds))
             calls.append(dict(timer.calls))
+        elif isinstance(loop, EngineLoop) and loop.measure:
+            seconds.append({"fmu": loop.last_fmu_seconds})
+            calls.append({"fmu": loop.last_calls})
     return walls, seconds, calls
 
 
@@ -186,6 +191,51 @@ def median_by_key(per_run: list[dict[str, float]]) -> dict[str, float]:
     return {k: statistics.median(run.get(k, 0.0) for run in per_run) for k in keys}
 
 
+def python_breakdown(
+    plant: Path, controller: Path, strategy: str, seeds: Sequence[int], warmup: Sequence[int], mean: float
+) -> dict[str, Any]:
+    """Pass 4: the Python master's run split into its FMI calls and its own overhead."""
+    timer = CallTimer()
+    with ClosedLoop(plant, controller) as loop:
+        blocks = instrument(loop, timer)
+        time_runs(loop, strategy, warmup, timer)
+        timed_walls, per_run, per_run_calls = time_runs(loop, strategy, seeds, timer)
+    calls = {k: float(v) for k, v in median_by_key(per_run_calls).items()}
+    inflation = timer_inflation()
+    # The timers' own clock reads inside the sums, removed.
+    seconds = {k: max(0.0, v - calls.get(k, 0.0) * inflation) for k, v in median_by_key(per_run).items()}
+    fmi = sum(seconds.values())
+    direct = sum(v for k, v in seconds.items() if not k.endswith("(FMPy)"))
+    master = mean - fmi
+    print()
+    print(
+        f"Python master, instrumented: median {statistics.median(timed_walls) * 1e3:.1f} ms per run "
+        f"({blocks} value blocks re-pointed; the timers' own {inflation * 1e9:.0f} ns per call are "
+        "subtracted from the sums)"
+    )
+    print("FMI calls per run (median over runs; (FMPy): through FMPy's methods, else the C function directly)")
+    print(f"{'role.call':<30} {'calls':>8} {'ms':>8} {'us/call':>8}")
+    for key in sorted(seconds, key=lambda k: -seconds[k]):
+        print(f"{key:<30} {calls[key]:>8.0f} {seconds[key] * 1e3:>8.2f} {seconds[key] / calls[key] * 1e6:>8.2f}")
+    print(f"{'all FMI calls':<30} {sum(calls.values()):>8.0f} {fmi * 1e3:>8.2f}")
+    print(
+        f"split of the median {mean * 1e3:.1f} ms run: FMI calls {fmi * 1e3:.1f} ms ({fmi / mean:.0%}; "
+        f"of which the loop's direct C calls {direct * 1e3:.1f} ms), master overhead {master * 1e3:.1f} ms "
+        f"({master / mean:.0%})"
+    )
+    return {"fmi_s": seconds, "calls": calls, "master_overhead_s": master, "timer_inflation_per_call_s": inflation}
+
+
+def pin_to_one_core(cpu: int | None) -> int | None:
+    """Pin this process to core `cpu` (default: the last one it may use); None where unsupported."""
+    if not hasattr(os, "sched_setaffinity"):
+        return None
+    allowed = sorted(os.sched_getaffinity(0))
+    chosen = cpu if cpu is not None else allowed[-1]
+    os.sched_setaffinity(0, {chosen})
+    return chosen
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__.splitlines()[0],
@@ -200,14 +250,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         choices=strategies.ALL,
         help="controller strategy of the fused scenario (default fusion)",
     )
+    parser.add_argument("--cpu", type=int, default=None, help="the core to run on (default: the last allowed one)")
     parser.add_argument("--plant-fmu", type=Path, default=None, help="default build/fmu/AuvHeadingPlant.fmu")
     parser.add_argument("--controller-fmu", type=Path, default=None, help="default build/fmu/AuvHeadingController.fmu")
-    parser.add_argument(
-        "--loop",
-        default="compiled",
-        choices=("compiled", "python"),
-        help="stepping loop of the master (default compiled; the per-call breakdown applies to the python loop only)",
-    )
+    parser.add_argument("--breakdown", action="store_true", help="also split the Python master's run into FMI calls")
     parser.add_argument("--json", type=Path, default=None, help="also write the figures as JSON")
     args = parser.parse_args(argv)
 
@@ -217,86 +263,66 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not path.is_file():
             print(f"FMU not found: {path} (build with: cargo run --release -p fmu-build)", file=sys.stderr)
             return 2
+    cpu = pin_to_one_core(args.cpu)
     exp = experiment(Case("fused", args.strategy), 1)
     steps = exp.n_steps()
     seeds = list(range(1, args.runs + 1))
-
     warmup = range(1000, 1000 + args.warmup)
-    # Pass 1: wall time, uninstrumented.
-    with ClosedLoop(plant, controller, loop=args.loop) as loop:
-        time_runs(loop, args.strategy, warmup)
-        walls, _, _ = time_runs(loop, args.strategy, seeds)
-        ran, unavailable = loop.last_loop, loop.compiled_unavailable
-    wall = summarise(walls)
-    mean = wall["median_s"]
 
-    loop_name = {"compiled": "compiled loop (libcosim_loop.so)", "python": "Python loop"}[ran]
+    with ClosedLoop(plant, controller) as loop:
+        time_runs(loop, args.strategy, warmup)
+        python_walls, _, _ = time_runs(loop, args.strategy, seeds)
+    with EngineLoop(plant, controller) as engine:
+        time_runs(engine, args.strategy, warmup)
+        engine_walls, _, _ = time_runs(engine, args.strategy, seeds)
+        engine.measure = True
+        measured_walls, measured, measured_calls = time_runs(engine, args.strategy, seeds)
+    python, engine_wall = summarise(python_walls), summarise(engine_walls)
+    # The engine's cost in each measured run: its wall time over its FMUs' time.
+    overheads = [wall / run["fmu"] for wall, run in zip(measured_walls, measured)]
+    overhead = statistics.median(overheads)
+    fmu_ms = statistics.median(run["fmu"] for run in measured) * 1e3
+    speed_up = python["median_s"] / engine_wall["median_s"]
+
+    core = f"core {cpu}" if cpu is not None else "unpinned"
     print(
-        f"Python master, {loop_name}, fused 36 s scenario ({steps} steps of {exp.step_size} s), "
-        f"strategy {args.strategy}, {args.runs} runs per pass, FMUs: {plant.name}, {controller.name}"
+        f"Fused 36 s scenario ({steps} steps of {exp.step_size} s), strategy {args.strategy}, "
+        f"{args.runs} runs per pass, one process on {core}, FMUs: {plant.name}, {controller.name}"
     )
-    if ran != args.loop:
-        print(f"note: the {args.loop} loop was asked for but the {ran} loop ran: {unavailable}")
+    print(f"{'master':<32} {'median ms':>10} {'min ms':>8} {'max ms':>8} {'runs/s':>8}")
+    for name, w in (("Python master (reference)", python), ("engine", engine_wall)):
+        print(
+            f"{name:<32} {w['median_s'] * 1e3:>10.2f} {w['min_s'] * 1e3:>8.2f} {w['max_s'] * 1e3:>8.2f} "
+            f"{1 / w['median_s']:>8.1f}"
+        )
+    measured_wall = statistics.median(measured_walls) * 1e3
+    calls = statistics.median(run["fmu"] for run in measured_calls)
     print(
-        f"wall time per run: median {mean * 1e3:.1f} ms, mean {wall['mean_s'] * 1e3:.1f} ms, "
-        f"min {wall['min_s'] * 1e3:.1f} ms, max {wall['max_s'] * 1e3:.1f} ms "
-        f"({mean / steps * 1e6:.2f} us per step, {1 / mean:.2f} runs/s)"
+        f"engine, FMI calls timed: run {measured_wall:.2f} ms, inside the {calls:.0f} FMI calls {fmu_ms:.2f} ms: "
+        f"the run costs {overhead:.2f} x its FMUs' time (target <= {MAX_ENGINE_OVERHEAD}: "
+        f"{'met' if overhead <= MAX_ENGINE_OVERHEAD else 'NOT met'})"
+    )
+    print(
+        f"engine throughput: {speed_up:.1f} x the Python master's (target >= {MIN_SPEED_UP}: "
+        f"{'met' if speed_up >= MIN_SPEED_UP else 'NOT met'})"
     )
     figures: dict[str, Any] = {
         "strategy": args.strategy,
-        "loop": ran,
         "steps": steps,
         "runs": args.runs,
-        "wall": wall,
-        "ms_per_run": mean * 1e3,
+        "cpu": cpu,
+        "python_master": python,
+        "engine": engine_wall,
+        "engine_measured_ms": measured_wall,
+        "engine_fmu_ms": fmu_ms,
+        "engine_fmi_calls": calls,
+        "engine_over_fmu_time": overhead,
+        "speed_up": speed_up,
     }
-
-    if ran != "python":
-        print()
-        print(
-            "per-call breakdown: not measured for the compiled loop (it calls the FMUs from native code, "
-            "where this script's timers cannot see the calls); run with --loop python for it"
+    if args.breakdown:
+        figures["python_breakdown"] = python_breakdown(
+            plant, controller, args.strategy, seeds, warmup, python["median_s"]
         )
-    else:
-        # Pass 2: every FMI call timed.
-        timer = CallTimer()
-        with ClosedLoop(plant, controller, loop="python") as loop:
-            blocks = instrument(loop, timer)
-            time_runs(loop, args.strategy, warmup, timer)
-            timed_walls, per_run, per_run_calls = time_runs(loop, args.strategy, seeds, timer)
-        calls = {k: float(v) for k, v in median_by_key(per_run_calls).items()}
-        inflation = timer_inflation()
-        # The timers' own clock reads inside the sums, removed.
-        seconds = {k: max(0.0, v - calls.get(k, 0.0) * inflation) for k, v in median_by_key(per_run).items()}
-        fmi = sum(seconds.values())
-        direct = sum(v for k, v in seconds.items() if not k.endswith("(FMPy)"))
-        master = mean - fmi
-
-        print(
-            f"instrumented wall time per run: median {statistics.median(timed_walls) * 1e3:.1f} ms "
-            f"({blocks} value blocks re-pointed; the timers' own {inflation * 1e9:.0f} ns per call are "
-            "subtracted from the sums)"
-        )
-        print()
-        print("FMI calls per run (median over runs; (FMPy): through FMPy's methods, else the C function directly)")
-        print(f"{'role.call':<30} {'calls':>8} {'ms':>8} {'us/call':>8}")
-        for key in sorted(seconds, key=lambda k: -seconds[k]):
-            print(f"{key:<30} {calls[key]:>8.0f} {seconds[key] * 1e3:>8.2f} {seconds[key] / calls[key] * 1e6:>8.2f}")
-        print(f"{'all FMI calls':<30} {sum(calls.values()):>8.0f} {fmi * 1e3:>8.2f}")
-        print()
-        print(
-            f"split of the median {mean * 1e3:.1f} ms run: FMI calls {fmi * 1e3:.1f} ms ({fmi / mean:.0%}; "
-            f"of which the loop's direct C calls {direct * 1e3:.1f} ms), master overhead {master * 1e3:.1f} ms "
-            f"({master / mean:.0%})"
-        )
-        figures.update(
-            {"fmi_s": seconds, "calls": calls, "master_overhead_s": master, "timer_inflation_per_call_s": inflation}
-        )
-
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2))
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
