@@ -34,6 +34,7 @@ import numpy as np
 from . import paper
 from .angles import ssa_deg
 from .cosim import CoSimResult, Experiment
+from .engine import MASTERS
 from .runners import run_jobs
 from .scenarios import hold_experiment, step_experiment
 from .slave import ScalarValue
@@ -229,12 +230,13 @@ def run_paper_cases(
     workers: int | None = None,
     progress: bool = True,
     calibration: Mapping[str, float] | None = None,
+    master: str = MASTERS[0],
 ) -> list[RunRecord]:
     """Run every paper case for every seed (:func:`auvsim.runners.run_jobs`
-    with :func:`experiment` and :func:`record`). `calibration` replaces values
-    of :data:`CALIBRATION`."""
+    with :func:`experiment` and :func:`record`) on `master`. `calibration`
+    replaces values of :data:`CALIBRATION`."""
     build = functools.partial(experiment, calibration=calibration)
-    return run_jobs(cases, seeds, build, record, plant_fmu, controller_fmu, workers, progress)
+    return run_jobs(cases, seeds, build, record, plant_fmu, controller_fmu, workers, progress, master=master)
 
 
 def by_case(records: Iterable[RunRecord]) -> dict[Case, list[RunRecord]]:

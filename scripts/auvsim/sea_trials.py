@@ -54,6 +54,7 @@ from . import angles, metrics
 from .analysis import Spread
 from . import strategies
 from .campaign import CALIBRATION
+from .engine import MASTERS
 from .runners import run_jobs
 from .cosim import CoSimResult, Experiment
 from .report import DASH, fmt_deg, fmt_paper, fmt_spread
@@ -404,10 +405,19 @@ def run_sea_trials(
     scenarios: Sequence[Scenario] = SCENARIOS,
     workers: int | None = None,
     progress: bool = True,
+    master: str = MASTERS[0],
 ) -> SeaTrialResults:
-    """Run every scenario for every seed on worker processes and analyse the runs."""
+    """Run every scenario for every seed on worker processes (with `master`) and analyse the runs."""
     records = run_jobs(
-        list(scenarios), list(seeds), experiment, record, plant_fmu, controller_fmu, workers=workers, progress=progress
+        list(scenarios),
+        list(seeds),
+        experiment,
+        record,
+        plant_fmu,
+        controller_fmu,
+        workers=workers,
+        progress=progress,
+        master=master,
     )
     results = analyse(records)
     return results

@@ -38,6 +38,7 @@ from pathlib import Path
 from auvsim import montecarlo as mc
 from auvsim import strategies
 from auvsim.paths import controller_fmu_path, plant_fmu_path, results_dir
+from auvsim.cli.options import add_master_option
 from auvsim.runners import Backend, DaskCluster, ProcessPool
 
 
@@ -107,6 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="dask",
         help="dask: a Dask cluster (default); pool: a process pool on this machine",
     )
+    add_master_option(parser)
     parser.add_argument(
         "--batch",
         type=int,
@@ -164,7 +166,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
 
     started = time.perf_counter()
-    rows, result = mc.run_montecarlo(jobs, plant, controller, backend, progress=not args.no_progress)
+    rows, result = mc.run_montecarlo(
+        jobs, plant, controller, backend, progress=not args.no_progress, master=args.master
+    )
     total = time.perf_counter() - started
     load_average = os.getloadavg()[0]
 
@@ -204,7 +208,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         spread,
     ]
     if failures:
-        md += ["", f"## {len(failures)} failed runs", ""] + [f"- run {r['index']}: {r['error']}" for r in failures[:50]]
+        md += ["", f"## {len(failures)} failed runs", ""] + [
+            f"- run {r['index']} ({r['scenario']}, {r['strategy']}, seed {r['seed']}"
+            + (f", t = {r['failed_at_s']:.2f} s" if r["failed_at_s"] == r["failed_at_s"] else "")
+            + f"): {r['error']}"
+            for r in failures[:50]
+        ]
     (out / "summary.md").write_text("\n".join(md) + "\n")
     (out / "summary.json").write_text(
         json.dumps(

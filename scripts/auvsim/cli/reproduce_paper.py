@@ -30,6 +30,7 @@ from auvsim.campaign import (
     step_cases,
     switching_variant_cases,
 )
+from auvsim.cli.options import add_master_option
 from auvsim.runners import run_jobs
 from auvsim.paths import controller_fmu_path, plant_fmu_path, results_dir
 from fmpy import read_model_description
@@ -76,10 +77,14 @@ def format_summary(tables: analysis.PaperTables) -> str:
     return "\n".join(lines)
 
 
-def run_manoeuvres(seeds: int, workers: int | None, plant: Path, controller: Path) -> list[manoeuvres.ManoeuvreRun]:
+def run_manoeuvres(
+    seeds: int, workers: int | None, plant: Path, controller: Path, master: str
+) -> list[manoeuvres.ManoeuvreRun]:
     """The manoeuvre matrix's runs over seeds 1..`seeds`."""
     cases = manoeuvres.matrix_cases()
-    return run_jobs(cases, range(1, seeds + 1), manoeuvres.experiment, manoeuvres.keep, plant, controller, workers)
+    return run_jobs(
+        cases, range(1, seeds + 1), manoeuvres.experiment, manoeuvres.keep, plant, controller, workers, master=master
+    )
 
 
 def manoeuvre_section(runs: Sequence[manoeuvres.ManoeuvreRun], seeds: int, controller: Path, out: Path) -> str:
@@ -105,6 +110,7 @@ def build_parser() -> argparse.ArgumentParser:
         "the wave gain was calibrated on seeds 1001-1200)",
     )
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    add_master_option(parser)
     parser.add_argument("--out", type=Path, default=None, help="output directory (default results/)")
     parser.add_argument(
         "--manoeuvre-seeds",
@@ -133,17 +139,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     strategies.check_declared(controller)
     start = time.perf_counter()
     cases = step_cases() + fused_cases() + switching_variant_cases()
-    records = run_paper_cases(cases, range(1, args.seeds + 1), plant, controller, args.workers)
+    records = run_paper_cases(cases, range(1, args.seeds + 1), plant, controller, args.workers, master=args.master)
     # The manoeuvre matrix and then the sea trials run on their worker processes
     # while this process writes the paper's part and then the matrix's figures:
     # single-threaded work that would leave a core idle.
     with ThreadPoolExecutor(max_workers=1) as background:
         matrix = trials = None
         if args.manoeuvre_seeds > 0:
-            matrix = background.submit(run_manoeuvres, args.manoeuvre_seeds, args.workers, plant, controller)
+            matrix = background.submit(
+                run_manoeuvres, args.manoeuvre_seeds, args.workers, plant, controller, args.master
+            )
         if args.trial_seeds > 0:
             trial_seeds = range(1, args.trial_seeds + 1)
-            trials = background.submit(sea_trials.run_sea_trials, trial_seeds, plant, controller, workers=args.workers)
+            trials = background.submit(
+                sea_trials.run_sea_trials, trial_seeds, plant, controller, workers=args.workers, master=args.master
+            )
         tables = analysis.analyse(records)
         for run in records:
             export.write_run(run, out / "runs", args.csv_decimation)

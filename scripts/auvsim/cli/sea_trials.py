@@ -22,6 +22,7 @@ from pathlib import Path
 
 
 from auvsim.paths import BUILD_COMMAND, controller_fmu_path, plant_fmu_path, results_dir
+from auvsim.cli.options import add_master_option
 from auvsim.sea_trials import format_summary, plot_sea_trials, report_section, run_sea_trials
 
 REPORT_NAME = "sea_trials.md"
@@ -31,6 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=20, help="seeds per scenario, 1..N (default 20)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    add_master_option(parser)
     parser.add_argument("--out", type=Path, default=None, help="output directory (default results/)")
     return parser
 
@@ -48,7 +50,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = args.out or results_dir()
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    results = run_sea_trials(range(1, args.seeds + 1), plant, controller, workers=args.workers)
+    results = run_sea_trials(range(1, args.seeds + 1), plant, controller, workers=args.workers, master=args.master)
     figures = plot_sea_trials(results, out)
     report = out / REPORT_NAME
     report.write_text(report_section(results, figures, relative_to=out), encoding="utf-8")

@@ -39,11 +39,14 @@ switches, the minimum dwell and the time in saturation, and for ``step`` the
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from ..cosim import CoSimResult
+from ..engine import MASTERS
 from ..runners import Backend, CampaignResult, DaskCluster, Job, Outcome, RunFailure, run_campaign
 from .jobs import (
     FUSED_SEA_STATE,
@@ -85,9 +88,12 @@ def row(spec: RunSpec, outcome: Outcome) -> dict[str, Any]:
     }
     if isinstance(outcome.value, RunFailure):
         out["error"] = outcome.value.error
+        failed_at = outcome.value.time
+        out["failed_at_s"] = failed_at if failed_at is not None else math.nan
     else:
         out.update(outcome.value)
         out["error"] = ""
+        out["failed_at_s"] = math.nan
     out["wall_s"] = outcome.wall_s
     out["worker_pid"] = outcome.worker_pid
     return out
@@ -100,10 +106,11 @@ def run_montecarlo(
     backend: Backend | None = None,
     progress: bool = True,
     on_row: Callable[[dict[str, Any]], None] | None = None,
+    master: str = MASTERS[0],
 ) -> tuple[list[dict[str, Any]], CampaignResult]:
-    """Run `specs` (default back-end: a 2-worker Dask LocalCluster) and return
-    their rows in run order with the campaign's figures. Failed runs are rows
-    with their error; the campaign goes on."""
+    """Run `specs` on `master` (default back-end: a 2-worker Dask
+    LocalCluster) and return their rows in run order with the campaign's
+    figures. Failed runs are rows with their error; the campaign goes on."""
     jobs = [Job(_experiment, _metrics, spec, spec.seed) for spec in specs]
     report = None if on_row is None else (lambda i, outcome: on_row(row(specs[i], outcome)))
     result = run_campaign(
@@ -114,6 +121,7 @@ def run_montecarlo(
         contain_failures=True,
         progress=progress,
         on_outcome=report,
+        master=master,
     )
     rows = [row(spec, outcome) for spec, outcome in zip(specs, result.outcomes)]
     return rows, result

@@ -55,7 +55,7 @@ def write_csv(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
             if k not in columns:
                 columns.append(k)
     front = ["index", "scenario", "sea_state", "strategy", "seed"]
-    back = ["error", "wall_s", "worker_pid"]
+    back = ["error", "failed_at_s", "wall_s", "worker_pid"]
     columns = front + [c for c in columns if c not in front + back] + [c for c in back if c in columns]
     with path.open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")

@@ -95,7 +95,7 @@ def group_key(row: Mapping[str, Any], grid_names: Sequence[str]) -> tuple[Any, .
 
 def metric_names(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     """Every metric column present, table metrics first."""
-    identity = {"index", "scenario", "sea_state", "strategy", "seed", "error", "wall_s", "worker_pid"}
+    identity = {"index", "scenario", "sea_state", "strategy", "seed", "error", "failed_at_s", "wall_s", "worker_pid"}
     seen: list[str] = []
     for row in rows:
         for k in row:
