@@ -30,6 +30,8 @@
 
 use crate::description::VarType;
 use crate::fmu::{log_suffix, status_name, Fmu, WARNING};
+use fmi2::types::Component;
+use fmi2_loader::Api;
 use std::ffi::c_int;
 use std::time::Instant;
 
@@ -560,15 +562,33 @@ impl Master {
     /// Run one FMI call, counting it and, when measuring, its time.
     #[inline(always)]
     fn timed<R>(&mut self, call: impl FnOnce(&Self) -> R) -> R {
-        self.stats.calls += 1;
-        if self.measure {
-            let start = Instant::now();
-            let status = call(self);
-            self.stats.fmu_ns += start.elapsed().as_nanos() as u64;
-            status
-        } else {
-            call(self)
-        }
+        let (measure, this) = (self.measure, &*self);
+        let mut stats = self.stats;
+        let result = counted(&mut stats, measure, || call(this));
+        self.stats = stats;
+        result
+    }
+
+    /// Write one input block of `target` with its setter.
+    #[inline(always)]
+    fn set_inputs<T>(
+        &mut self,
+        target: Target,
+        block: impl Fn(&Self) -> &Block<T>,
+        setter: impl Fn(&Api) -> SetFn<T>,
+    ) -> c_int {
+        self.timed(|m| {
+            let (f, b) = (m.fmu(target), block(m));
+            // SAFETY: arrays of equal length owned by the master.
+            unsafe {
+                setter(f.api())(
+                    f.component(),
+                    b.value_references.as_ptr(),
+                    b.values.len(),
+                    b.values.as_ptr(),
+                )
+            }
+        })
     }
 
     fn failure(
@@ -756,18 +776,7 @@ impl Master {
         }
         self.c_in_real.values[0] = reference;
         self.c_in_real.values[1] = heading;
-        let status = self.timed(|m| {
-            let (f, b) = (&m.controller, &m.c_in_real);
-            // SAFETY: arrays of equal length owned by the master.
-            unsafe {
-                (f.api().set_real)(
-                    f.component(),
-                    b.value_references.as_ptr(),
-                    b.values.len(),
-                    b.values.as_ptr(),
-                )
-            }
-        });
+        let status = self.set_inputs(Target::Controller, |m| &m.c_in_real, |api| api.set_real);
         if status > WARNING {
             return fail(Phase::SettingControllerInputs, "fmi2SetReal", status);
         }
@@ -775,18 +784,8 @@ impl Master {
         // when it changes.
         if controller_sea_state != self.c_in_int.values[0] || !self.int_inputs_set {
             self.c_in_int.values[0] = controller_sea_state;
-            let status = self.timed(|m| {
-                let (f, b) = (&m.controller, &m.c_in_int);
-                // SAFETY: as above.
-                unsafe {
-                    (f.api().set_integer)(
-                        f.component(),
-                        b.value_references.as_ptr(),
-                        b.values.len(),
-                        b.values.as_ptr(),
-                    )
-                }
-            });
+            let status =
+                self.set_inputs(Target::Controller, |m| &m.c_in_int, |api| api.set_integer);
             if status > WARNING {
                 return fail(Phase::SettingControllerInputs, "fmi2SetInteger", status);
             }
@@ -809,18 +808,7 @@ impl Master {
             );
         }
         self.p_in_real.values[0] = rudder;
-        let status = self.timed(|m| {
-            let (f, b) = (&m.plant, &m.p_in_real);
-            // SAFETY: as above.
-            unsafe {
-                (f.api().set_real)(
-                    f.component(),
-                    b.value_references.as_ptr(),
-                    b.values.len(),
-                    b.values.as_ptr(),
-                )
-            }
-        });
+        let status = self.set_inputs(Target::Plant, |m| &m.p_in_real, |api| api.set_real);
         if status > WARNING {
             return fail(Phase::SettingPlantInputs, "fmi2SetReal", status);
         }
@@ -828,18 +816,7 @@ impl Master {
             && (sea_state != self.p_in_int.values[0] || !self.int_inputs_set)
         {
             self.p_in_int.values[0] = sea_state;
-            let status = self.timed(|m| {
-                let (f, b) = (&m.plant, &m.p_in_int);
-                // SAFETY: as above.
-                unsafe {
-                    (f.api().set_integer)(
-                        f.component(),
-                        b.value_references.as_ptr(),
-                        b.values.len(),
-                        b.values.as_ptr(),
-                    )
-                }
-            });
+            let status = self.set_inputs(Target::Plant, |m| &m.p_in_int, |api| api.set_integer);
             if status > WARNING {
                 return fail(Phase::SettingPlantInputs, "fmi2SetInteger", status);
             }
@@ -866,57 +843,23 @@ impl Master {
             ),
         };
         let (api, c) = (fmu.api(), fmu.component());
-        let measure = self.measure;
-        let stats = &mut self.stats;
-        let mut call = |f: &mut dyn FnMut() -> c_int| {
-            stats.calls += 1;
-            if measure {
-                let start = Instant::now();
-                let status = f();
-                stats.fmu_ns += start.elapsed().as_nanos() as u64;
-                status
-            } else {
-                f()
-            }
-        };
-        // SAFETY (all three): arrays of equal length owned by the master.
-        if !real.values.is_empty() {
-            let status = call(&mut || unsafe {
-                (api.get_real)(
-                    c,
-                    real.value_references.as_ptr(),
-                    real.values.len(),
-                    real.values.as_mut_ptr(),
-                )
-            });
+        let (stats, measure) = (&mut self.stats, self.measure);
+        for (function, status) in [
+            (
+                "fmi2GetReal",
+                get_block(stats, measure, api.get_real, c, real),
+            ),
+            (
+                "fmi2GetInteger",
+                get_block(stats, measure, api.get_integer, c, int),
+            ),
+            (
+                "fmi2GetBoolean",
+                get_block(stats, measure, api.get_boolean, c, boolean),
+            ),
+        ] {
             if status > WARNING {
-                return Err(("fmi2GetReal", status));
-            }
-        }
-        if !int.values.is_empty() {
-            let status = call(&mut || unsafe {
-                (api.get_integer)(
-                    c,
-                    int.value_references.as_ptr(),
-                    int.values.len(),
-                    int.values.as_mut_ptr(),
-                )
-            });
-            if status > WARNING {
-                return Err(("fmi2GetInteger", status));
-            }
-        }
-        if !boolean.values.is_empty() {
-            let status = call(&mut || unsafe {
-                (api.get_boolean)(
-                    c,
-                    boolean.value_references.as_ptr(),
-                    boolean.values.len(),
-                    boolean.values.as_mut_ptr(),
-                )
-            });
-            if status > WARNING {
-                return Err(("fmi2GetBoolean", status));
+                return Err((function, status));
             }
         }
         Ok(())
@@ -942,6 +885,49 @@ impl Master {
         put(i4, k, &self.c_out_int.values);
         put(i5, k, &self.c_out_bool.values);
     }
+}
+
+/// An `fmi2Get*` / `fmi2Set*` function of one value type.
+type GetFn<T> = unsafe extern "C" fn(Component, *const u32, usize, *mut T) -> c_int;
+type SetFn<T> = unsafe extern "C" fn(Component, *const u32, usize, *const T) -> c_int;
+
+/// Make one FMI call, counting it and, when `measure`, adding its time.
+#[inline(always)]
+fn counted<R>(stats: &mut RunStats, measure: bool, call: impl FnOnce() -> R) -> R {
+    stats.calls += 1;
+    if measure {
+        let start = Instant::now();
+        let result = call();
+        stats.fmu_ns += start.elapsed().as_nanos() as u64;
+        result
+    } else {
+        call()
+    }
+}
+
+/// Read `block` with `get` (nothing for an empty block).
+#[inline(always)]
+fn get_block<T>(
+    stats: &mut RunStats,
+    measure: bool,
+    get: GetFn<T>,
+    c: Component,
+    block: &mut Block<T>,
+) -> c_int {
+    if block.values.is_empty() {
+        return 0;
+    }
+    counted(stats, measure, || {
+        // SAFETY: arrays of equal length owned by the master, a live component.
+        unsafe {
+            get(
+                c,
+                block.value_references.as_ptr(),
+                block.values.len(),
+                block.values.as_mut_ptr(),
+            )
+        }
+    })
 }
 
 /// A parameter group's values by declared type; `order` holds each type's
