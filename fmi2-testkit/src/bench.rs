@@ -1,12 +1,17 @@
 //! The step benchmarks' harness (feature `bench`): one `fmi2DoStep(t, h)` of
-//! a built FMU through its C symbols, timed by criterion, plus the cost after
-//! a simulated hour, the bytes per in-process instance and the allocations
-//! per 10 000 steps, printed as one table. Each FMU's `benches/*_step.rs`
+//! a built FMU through its C symbols, timed by criterion, and beside it one
+//! `fmi3DoStep(t, h)` of the same binary in the same scenario (criterion id
+//! `<case>/fmi3`), plus the cost after a simulated hour, the bytes per
+//! in-process instance and the allocations per 10 000 steps, printed as one
+//! table with the fmi3/fmi2 ratio per case. Each FMU's `benches/*_step.rs`
 //! lists its cases and calls [`run_case`] and [`print_table`]; the bench
 //! binary installs [`crate::counting_allocator::CountingAllocator`].
 
 use crate::binary::{cdylib_path, load, value_reference};
 use crate::counting_allocator::{allocations, live_bytes};
+use crate::driver::is_enumeration;
+use crate::fmi3::instantiation_token;
+use crate::fmi3::loader::{load3, Instance3, Library3};
 use crate::loader::{Library, Slave};
 use criterion::Criterion;
 use fmi2::{Instance, Logger, Model, Status};
@@ -15,6 +20,10 @@ use std::time::{Duration, Instant};
 
 /// Communication step, s.
 pub const H: f64 = 0.01;
+/// Largest ratio of fmi3DoStep to fmi2DoStep the table calls ok: the FMI
+/// 3.0 layer adds four output writes and must otherwise cost what FMI 2.0
+/// does.
+pub const FMI3_SLACK: f64 = 1.05;
 /// Steps in one simulated hour.
 pub const HOUR: u64 = 360_000;
 
@@ -84,6 +93,71 @@ impl<'l, M: Model> Stepper<'l, M> {
     }
 }
 
+/// One instance of the FMU under test, loaded through its FMI 3.0 symbols,
+/// with the parameters of a [`Case`] (enumerations set as Int64).
+pub struct Stepper3<'l> {
+    pub instance: Instance3<'l>,
+    pub k: u64,
+}
+
+impl<'l> Stepper3<'l> {
+    pub fn new<M: Model>(library: &'l Library3, case: &Case) -> Stepper3<'l> {
+        let instance = Instance3::instantiate(library, case.id, &instantiation_token::<M>(), false)
+            .unwrap_or_else(|log| panic!("fmi3InstantiateCoSimulation failed: {log:?}"));
+        for &(name, value) in case.integers {
+            let vr = value_reference::<M>(name);
+            let status = if is_enumeration::<M>(vr) {
+                instance.set_int64(&[vr], &[value.into()])
+            } else {
+                instance.set_int32(&[vr], &[value])
+            };
+            assert_eq!(status, Status::Ok, "{name}: {:?}", instance.take_log());
+        }
+        for &(name, value) in case.reals {
+            let vr = value_reference::<M>(name);
+            assert_eq!(instance.set_float64(&[vr], &[value]), Status::Ok, "{name}");
+        }
+        assert_eq!(instance.initialize(), Status::Ok, "{}", case.id);
+        Stepper3 { instance, k: 0 }
+    }
+
+    /// `n` calls of `fmi3DoStep(k h, h)`, reading the four outputs as a
+    /// master does; returns the wall time.
+    #[inline(never)]
+    pub fn steps(&mut self, n: u64) -> Duration {
+        let api = self.instance.api;
+        let instance = self.instance.instance;
+        let mut worst = 0;
+        let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+        let start = Instant::now();
+        for _ in 0..n {
+            // SAFETY: a live, initialized instance and four writable outputs.
+            worst |= unsafe {
+                (api.do_step)(
+                    instance,
+                    self.k as f64 * H,
+                    H,
+                    true,
+                    &mut event,
+                    &mut terminate,
+                    &mut early,
+                    &mut last,
+                )
+            };
+            worst |= (terminate as i32) << 4;
+            self.k += 1;
+        }
+        let elapsed = start.elapsed();
+        assert_eq!(
+            worst,
+            0,
+            "fmi3DoStep failed: {:?}",
+            self.instance.take_log()
+        );
+        elapsed
+    }
+}
+
 pub fn median(values: &mut [f64]) -> f64 {
     values.sort_by(f64::total_cmp);
     let n = values.len();
@@ -99,6 +173,8 @@ pub struct Row {
     id: &'static str,
     budget_ns: Option<f64>,
     ns: f64,
+    /// The same case through fmi3DoStep.
+    ns3: f64,
     first_minute_ns: f64,
     after_hour_ns: f64,
     bytes: usize,
@@ -135,9 +211,30 @@ fn memory_and_allocations<M: Model>(case: &Case) -> (usize, usize) {
     (bytes, allocations)
 }
 
+/// The median ns per step of criterion's measured samples (it calls the
+/// routine during warm-up too; its measurement is the last `sample_size`,
+/// 100, calls); `None` when nothing was measured.
+fn measured_median(samples: Vec<(u64, Duration)>) -> Option<f64> {
+    if samples.is_empty() {
+        return None;
+    }
+    let measured = &samples[samples.len().saturating_sub(100)..];
+    let mut per_step: Vec<f64> = measured
+        .iter()
+        .map(|(n, d)| d.as_nanos() as f64 / *n as f64)
+        .collect();
+    Some(median(&mut per_step))
+}
+
+/// Criterion id of the fmi3DoStep bench of a case.
+pub fn fmi3_id(case: &Case) -> String {
+    format!("{}/fmi3", case.id)
+}
+
 pub fn run_case<M: Model>(
     criterion: &mut Criterion,
     library: &Library,
+    library3: &Library3,
     case: &Case,
     extras: bool,
 ) -> Option<Row> {
@@ -153,18 +250,23 @@ pub fn run_case<M: Model>(
             })
         });
     }
-    let samples = samples.into_inner();
-    if !extras || samples.is_empty() {
+    let samples3: RefCell<Vec<(u64, Duration)>> = RefCell::new(Vec::new());
+    {
+        let mut stepper = Stepper3::new::<M>(library3, case);
+        stepper.steps(1000);
+        criterion.bench_function(&fmi3_id(case), |b| {
+            b.iter_custom(|iters| {
+                let elapsed = stepper.steps(iters);
+                samples3.borrow_mut().push((iters, elapsed));
+                elapsed
+            })
+        });
+    }
+    if !extras {
         return None;
     }
-    // Criterion calls the routine during warm-up too; its measurement is the
-    // last `sample_size` (100) calls.
-    let measured = &samples[samples.len().saturating_sub(100)..];
-    let mut per_step: Vec<f64> = measured
-        .iter()
-        .map(|(n, d)| d.as_nanos() as f64 / *n as f64)
-        .collect();
-    let ns = median(&mut per_step);
+    let ns = measured_median(samples.into_inner())?;
+    let ns3 = measured_median(samples3.into_inner())?;
 
     // Cost over the first simulated minute, then after one simulated hour.
     let mut fresh = Stepper::<M>::new(library, case);
@@ -178,6 +280,7 @@ pub fn run_case<M: Model>(
         id: case.id,
         budget_ns: case.budget_ns,
         ns,
+        ns3,
         first_minute_ns,
         after_hour_ns,
         bytes,
@@ -196,13 +299,17 @@ fn verdict(ok: bool) -> &'static str {
 pub fn print_table<M: Model>(rows: &[Row], memory_budget: usize) {
     println!();
     println!(
-        "{} fmi2DoStep(t, 0.01) through the C ABI, ns per step (median of criterion's samples)",
+        "{} fmi2DoStep(t, 0.01) through the C ABI, ns per step (median of criterion's samples); \
+         fmi3: fmi3DoStep of the same binary, same case (id <case>/fmi3); the budget and \
+         verdict are fmi2DoStep's",
         M::MODEL_IDENTIFIER
     );
     println!(
-        "{:<28} {:>9} {:>8} {:>12} {:>12} {:>11} {:>9} {:>12}  verdict",
+        "{:<28} {:>9} {:>9} {:>9} {:>8} {:>12} {:>12} {:>11} {:>9} {:>12}  verdict",
         "case",
         "ns/step",
+        "fmi3",
+        "fmi3/fmi2",
         "budget",
         "first 60 s",
         "after 1 h",
@@ -214,16 +321,22 @@ pub fn print_table<M: Model>(rows: &[Row], memory_budget: usize) {
         let time_ok = r.budget_ns.is_none_or(|b| r.ns <= b);
         let memory_ok = r.bytes <= memory_budget;
         println!(
-            "{:<28} {:>9.1} {:>8} {:>12.1} {:>12.1} {:>11} {:>9} {:>12}  {}",
+            "{:<28} {:>9.1} {:>9.1} {:>9.3} {:>8} {:>12.1} {:>12.1} {:>11} {:>9} {:>12}  {}",
             r.id,
             r.ns,
+            r.ns3,
+            r.ns3 / r.ns,
             r.budget_ns.map_or("-".into(), |b| format!("{b:.0}")),
             r.first_minute_ns,
             r.after_hour_ns,
             r.bytes,
             memory_budget,
             r.allocations,
-            verdict(time_ok && memory_ok && r.allocations == 0),
+            if r.ns3 > FMI3_SLACK * r.ns {
+                "FMI3 OVER 5 %"
+            } else {
+                verdict(time_ok && memory_ok && r.allocations == 0)
+            },
         );
     }
     println!();
@@ -237,13 +350,14 @@ pub fn main<M: Model>(crate_name: &str, cases: &[Case], memory_budget: usize) ->
     let test_mode = std::env::args().any(|a| a == "--test" || a == "--list");
     let path = cdylib_path(crate_name);
     let library = load(&path);
+    let library3 = load3(&path);
     if !test_mode {
         println!("binary under test: {}", path.display());
     }
     let mut criterion = Criterion::default().configure_from_args();
     let rows: Vec<Row> = cases
         .iter()
-        .filter_map(|case| run_case::<M>(&mut criterion, &library, case, !test_mode))
+        .filter_map(|case| run_case::<M>(&mut criterion, &library, &library3, case, !test_mode))
         .collect();
     criterion.final_summary();
     if rows.is_empty() {

@@ -1,6 +1,7 @@
-//! Test kit for built FMI 2.0 FMU binaries, the importer's side of the C
-//! ABI that `fmi2` exports: [`loader`] `dlopen`s a binary and drives it
-//! through its C symbols; [`conformance`], [`fuzz`] and [`reliability`]
+//! Test kit for built FMI 2.0 and FMI 3.0 FMU binaries, the importer's side
+//! of the C ABI that `fmi2` exports: [`loader`] `dlopen`s a binary and drives
+//! it through its FMI 2.0 C symbols, [`fmi3`] through its FMI 3.0 ones (with
+//! its own conformance suite and fuzzer; [`driver`] is what both share); [`conformance`], [`fuzz`] and [`reliability`]
 //! check it against the FMI 2.0 standard and the README's boundary table;
 //! [`cross_check`] replays the committed cross-check references;
 //! [`counting_allocator`] proves that stepping does not allocate; `bench`
@@ -14,6 +15,8 @@ pub mod blob;
 pub mod conformance;
 pub mod counting_allocator;
 pub mod cross_check;
+pub mod driver;
+pub mod fmi3;
 pub mod fuzz;
 pub mod loader;
 pub mod persist;

@@ -90,3 +90,51 @@ pub fn leak_check_driver<M: Model>(library: &Path, cfg: &FuzzConfig, memory_cycl
     abi::fmu_state_before_initialization::<M>(library);
     abi::parallel_instances_migrating::<M>(library, 16, 8);
 }
+
+/// Items 1 and 2 for the FMI 3.0 interface: fuzzes it with `cfg` and
+/// asserts the run was clean and thorough: no violation, at least
+/// `cfg.calls` calls, all 75 functions called, a call in every state except
+/// `unreachable` (exactly those), fmi3OK and fmi3Error both returned, and a
+/// reference episode at least every 5000 calls.
+pub fn fuzz3_random_call_sequences<M: Model>(
+    library: &Path,
+    cfg: &FuzzConfig,
+    unreachable: &[&str],
+) -> crate::fmi3::fuzz::Fuzz3Report {
+    let model = M::MODEL_IDENTIFIER;
+    let report = crate::fmi3::fuzz::fuzz3::<M>(library, cfg);
+    println!("{report}");
+    assert_eq!(report.violations, 0, "{report}");
+    assert!(
+        report.calls >= cfg.calls,
+        "{model}: {} FMI 3.0 calls made, {} asked for",
+        report.calls,
+        cfg.calls
+    );
+    assert!(
+        report.functions_not_called().is_empty(),
+        "{model}: never called: {:?}",
+        report.functions_not_called()
+    );
+    let not_visited: Vec<String> = report
+        .states_not_visited()
+        .iter()
+        .map(|s| format!("{s:?}"))
+        .collect();
+    assert_eq!(
+        not_visited, unreachable,
+        "{model}: FMI 3.0 states without a call (expected only {unreachable:?})"
+    );
+    let totals = report.status_totals();
+    assert!(
+        totals[0] > 0 && totals[3] > 0,
+        "{model}: fmi3OK and fmi3Error must both occur: {totals:?}"
+    );
+    assert!(
+        report.reference_episodes * 5_000 >= cfg.calls,
+        "{model}: only {} reference episodes in {} calls",
+        report.reference_episodes,
+        cfg.calls
+    );
+    report
+}

@@ -1,8 +1,11 @@
 //! The exported symbols: exactly the FMI 2.0 and FMI 3.0 functions, in the ELF or PE export table and through `dlsym`.
 
+use crate::fmi3::loader::FMI3_FUNCTIONS;
+
 use super::*;
 
-/// Names an FMI 2.0 co-simulation FMU must not export.
+/// Names neither interface of these co-simulation FMUs exports: the FMI 2.0
+/// Model Exchange functions and Rust or C runtime entry points.
 const NOT_EXPORTED: &[&str] = &[
     "fmi2SetTime",
     "fmi2SetContinuousStates",
@@ -18,15 +21,23 @@ const NOT_EXPORTED: &[&str] = &[
     "main",
 ];
 
-/// The library resolves every one of [`EXPORTED_FUNCTIONS`] and nothing
-/// else of FMI 2.0: no Model Exchange names, and (`nm -D --defined-only`, if
-/// `nm` is installed) its defined dynamic symbols are exactly those 34
-/// functions and the 75 of the FMI 3.0 layer in the same binary. `fmi2GetVersion` is "2.0", `fmi2GetTypesPlatform` "default", and
-/// the binary accepts `M`'s GUID.
-pub fn exported_symbols<M: Model>(library: &Path) {
-    let names: BTreeSet<&str> = EXPORTED_FUNCTIONS.iter().copied().collect();
-    assert_eq!(names.len(), 34, "EXPORTED_FUNCTIONS has duplicates");
+/// Every function the binary must export: the 34 FMI 2.0 common and
+/// co-simulation functions and the 75 of `fmi3Functions.h` (one binary
+/// serves both archives).
+pub(crate) fn expected_exports() -> BTreeSet<String> {
+    let fmi2: BTreeSet<&str> = EXPORTED_FUNCTIONS.iter().copied().collect();
+    assert_eq!(fmi2.len(), 34, "EXPORTED_FUNCTIONS has duplicates");
+    let fmi3: BTreeSet<&str> = FMI3_FUNCTIONS.iter().copied().collect();
+    assert_eq!(fmi3.len(), 75, "FMI3_FUNCTIONS has duplicates");
+    fmi2.union(&fmi3).map(|s| s.to_string()).collect()
+}
 
+/// The library resolves every one of [`EXPORTED_FUNCTIONS`] (and, through
+/// [`expected_exports`], the FMI 3.0 functions) and nothing else: no Model
+/// Exchange names, and its defined dynamic symbols are exactly those
+/// ([`assert_exports`]). `fmi2GetVersion` is "2.0", `fmi2GetTypesPlatform`
+/// "default", and the binary accepts `M`'s GUID.
+pub fn exported_symbols<M: Model>(library: &Path) {
     let lib = load(library); // resolves all 34 or fails
                              // SAFETY: both return static NUL-terminated strings.
     let (version, platform) = unsafe {
@@ -38,11 +49,19 @@ pub fn exported_symbols<M: Model>(library: &Path) {
     assert_eq!(version, c"2.0", "fmi2GetVersion");
     assert_eq!(platform, c"default", "fmi2GetTypesPlatform");
     drop(instance::<M>(&lib, "guid-check"));
+    assert_exports(library);
+}
 
+/// Every name of [`expected_exports`] resolves through `dlsym`, none of
+/// [`NOT_EXPORTED`] does, and the export table (PE) or the defined dynamic
+/// function symbols (`nm -D --defined-only`, if `nm` is installed) are
+/// exactly [`expected_exports`], with no data symbols.
+pub(crate) fn assert_exports(library: &Path) {
+    let expected = expected_exports();
     // SAFETY: loading an FMU binary runs no initializers beyond Rust's runtime.
     let raw = unsafe { libloading::Library::new(library) }
         .unwrap_or_else(|e| panic!("{}: {e}", library.display()));
-    for name in EXPORTED_FUNCTIONS {
+    for name in &expected {
         let symbol = format!("{name}\0");
         // SAFETY: only the address is looked up, never called.
         let found = unsafe { raw.get::<*const ()>(symbol.as_bytes()) };
@@ -54,15 +73,10 @@ pub fn exported_symbols<M: Model>(library: &Path) {
         let found = unsafe { raw.get::<*const ()>(symbol.as_bytes()) };
         assert!(
             found.is_err(),
-            "{name} resolves: the binary exports FMI 2.0 model-exchange functions"
+            "{name} resolves: the binary exports more than FMI 2.0 and 3.0 co-simulation"
         );
     }
 
-    let expected: BTreeSet<String> = names
-        .iter()
-        .chain(fmi2::fmi3::EXPORTED_FUNCTIONS.iter())
-        .map(|s| s.to_string())
-        .collect();
     if cfg!(windows) {
         let bytes = std::fs::read(library).unwrap_or_else(|e| panic!("{}: {e}", library.display()));
         let exported: BTreeSet<String> = pe_exported_names(&bytes)

@@ -233,7 +233,7 @@ pub(super) fn refuse_blob(
 /// Positions `0..len` to corrupt: all of them up to `limit`; beyond that the
 /// first 192 (frame header and core fields), the last 64 (end of the payload
 /// and the checksum) and evenly spaced ones in between.
-pub(super) fn sample_positions(len: usize, limit: usize) -> Vec<usize> {
+pub(crate) fn sample_positions(len: usize, limit: usize) -> Vec<usize> {
     if len <= limit {
         return (0..len).collect();
     }

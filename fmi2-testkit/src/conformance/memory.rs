@@ -107,3 +107,55 @@ pub fn memory_cycles<M: Model>(library: &Path, warm_up: u64, cycles: u64) -> Mem
         after_kib: resident_kib(),
     }
 }
+
+/// Allocations made by the binary inside `steps` driven steps of `s` (after
+/// a warm-up of 10), as `allocations()` counts them on this thread: only
+/// the step call itself is bracketed, not the test's own set and get calls.
+pub(crate) fn step_allocations_of<M: Model, D: Driver>(
+    s: &D,
+    steps: u64,
+    allocations: &dyn Fn() -> usize,
+) -> usize {
+    let iface = Interface::<M>::new();
+    let h = nominal_step::<M>();
+    run(s, &iface, 0, 0, 10, h);
+    let mut made = 0;
+    for k in 10..10 + steps {
+        let value = iface.drive_value(0, k);
+        assert_eq!(
+            s.set_reals(&[iface.drive.value_reference], &[value]),
+            Status::Ok
+        );
+        let before = allocations();
+        let status = s.step(k as f64 * h, h);
+        made += allocations() - before;
+        assert_eq!(status, Status::Ok, "step {k}: {}", show(&s.take_log()));
+    }
+    made
+}
+
+/// The FMI 2.0 binary's fmi2DoStep allocates nothing after the first steps,
+/// measured by `allocations` (a counter of the process's C `malloc` calls on
+/// this thread, which sees the loaded binary's allocations: panics if it
+/// saw none in fmi2Instantiate).
+pub fn no_allocation_in_steps<M: Model>(
+    library: &Path,
+    steps: u64,
+    allocations: &dyn Fn() -> usize,
+) {
+    let lib = load(library);
+    let before = allocations();
+    let s = instance::<M>(&lib, "allocations");
+    assert!(
+        allocations() > before,
+        "the counter saw no allocation in fmi2Instantiate: it does not see the binary's malloc calls"
+    );
+    initialize(&s);
+    let made = step_allocations_of::<M, _>(&s, steps, allocations);
+    assert_eq!(
+        made,
+        0,
+        "{}: fmi2DoStep allocated {made} times in {steps} steps",
+        M::MODEL_IDENTIFIER
+    );
+}

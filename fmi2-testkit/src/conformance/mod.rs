@@ -20,6 +20,7 @@
 
 use crate::binary::{load, value_reference};
 use crate::blob::{core_field, edited, with_header};
+use crate::driver::Driver;
 use crate::loader::{self, Library, LogRecord, Slave, StateHandle};
 use crate::rng::Rng;
 use fmi2::fmu_state;
@@ -67,21 +68,21 @@ pub use values::*;
 // ---- the interface under test ---------------------------------------------
 
 /// The variables a check drives and observes, picked from the table.
-struct Interface<M: 'static> {
+pub(crate) struct Interface<M: 'static> {
     /// The first Real input: set before every step so the trajectory moves.
-    drive: &'static Variable<M>,
+    pub(crate) drive: &'static Variable<M>,
     /// The first Real output.
-    output: &'static Variable<M>,
-    real_outputs: Vec<u32>,
-    integer_outputs: Vec<u32>,
-    integer_input: Option<&'static Variable<M>>,
-    fixed_parameter: Option<&'static Variable<M>>,
+    pub(crate) output: &'static Variable<M>,
+    pub(crate) real_outputs: Vec<u32>,
+    pub(crate) integer_outputs: Vec<u32>,
+    pub(crate) integer_input: Option<&'static Variable<M>>,
+    pub(crate) fixed_parameter: Option<&'static Variable<M>>,
     /// A reference that no variable of any type has.
-    unknown_vr: u32,
+    pub(crate) unknown_vr: u32,
 }
 
 impl<M: Model> Interface<M> {
-    fn new() -> Interface<M> {
+    pub(crate) fn new() -> Interface<M> {
         let vars = M::VARIABLES;
         let find = |pred: &dyn Fn(&Variable<M>) -> bool| vars.iter().find(|v| pred(v));
         let drive = find(&|v| v.causality == Causality::Input && v.var_type() == VarType::Real)
@@ -119,7 +120,7 @@ impl<M: Model> Interface<M> {
     /// inside the variable's range.
     // Compared only within one process: the platform sin is fine here.
     #[allow(clippy::disallowed_methods)]
-    fn drive_value(&self, variant: u32, k: u64) -> f64 {
+    pub(crate) fn drive_value(&self, variant: u32, k: u64) -> f64 {
         let x = 0.1 + 0.05 * variant as f64 + 0.08 * (0.05 * k as f64).sin();
         x.clamp(
             self.drive.min.unwrap_or(f64::NEG_INFINITY),
@@ -158,7 +159,7 @@ impl<M: Model> Interface<M> {
 }
 
 /// All outputs after a step, as bits (Reals via `to_bits`, Integers widened).
-type Row = Vec<u64>;
+pub(crate) type Row = Vec<u64>;
 
 // ---- small wrappers over the raw API -----------------------------------------
 
@@ -172,7 +173,7 @@ fn instance<'l, M: Model>(library: &'l Library, name: &str) -> Slave<'l> {
     })
 }
 
-fn show(log: &[LogRecord]) -> String {
+pub(crate) fn show(log: &[LogRecord]) -> String {
     if log.is_empty() {
         return "<no log lines>".into();
     }
@@ -197,8 +198,8 @@ fn st(code: c_int) -> Status {
 /// needle; for `fmi2Warning` and `fmi2Error` the line carries that status and
 /// category (`logStatusWarning`, `logStatusError`).
 #[track_caller]
-fn expect(
-    s: &Slave,
+pub(crate) fn expect(
+    s: &impl Driver,
     what: &str,
     want: Status,
     function: &str,
@@ -212,7 +213,7 @@ fn expect(
 }
 
 #[track_caller]
-fn check_logged(
+pub(crate) fn check_logged(
     log: &[LogRecord],
     what: &str,
     got: Status,
@@ -266,19 +267,25 @@ fn check_logged(
 }
 
 #[track_caller]
-fn ok(s: &Slave, what: &str, call: impl FnOnce() -> Status) {
+pub(crate) fn ok(s: &impl Driver, what: &str, call: impl FnOnce() -> Status) {
     expect(s, what, Status::Ok, "", &[], call);
 }
 
 /// One row of a table of calls: the FMI function it calls (which must log
 /// the line), the case (may be empty) and the call.
-type Call<'a> = (&'a str, &'a str, &'a dyn Fn() -> Status);
+pub(crate) type Call<'a> = (&'a str, &'a str, &'a dyn Fn() -> Status);
 
 /// [`expect`] for every row of `calls`, in order: each returns `want` and,
 /// unless that is `fmi2OK`, logs a line from its function with every needle.
 /// A failure is named "function case context" (empty parts left out).
 #[track_caller]
-fn expect_each(s: &Slave, want: Status, needles: &[&str], context: &str, calls: &[Call]) {
+pub(crate) fn expect_each(
+    s: &impl Driver,
+    want: Status,
+    needles: &[&str],
+    context: &str,
+    calls: &[Call],
+) {
     for &(function, case, call) in calls {
         let what: Vec<&str> = [function, case, context]
             .into_iter()
@@ -475,19 +482,21 @@ fn serialize(s: &Slave, state: StateHandle) -> Vec<u8> {
 
 /// The outputs now.
 #[track_caller]
-fn observe<M: Model>(s: &Slave, iface: &Interface<M>) -> Row {
-    let (status, reals) = s.get_real(&iface.real_outputs);
+pub(crate) fn observe<M: Model, D: Driver>(s: &D, iface: &Interface<M>) -> Row {
+    let (status, reals) = s.get_reals(&iface.real_outputs);
     assert_eq!(
         status,
         Status::Ok,
-        "fmi2GetReal(outputs): {}",
+        "{}: get the Real outputs: {}",
+        D::FMI,
         show(&s.take_log())
     );
-    let (status, integers) = s.get_integer(&iface.integer_outputs);
+    let (status, integers) = s.get_integers::<M>(&iface.integer_outputs);
     assert_eq!(
         status,
         Status::Ok,
-        "fmi2GetInteger(outputs): {}",
+        "{}: get the Integer outputs: {}",
+        D::FMI,
         show(&s.take_log())
     );
     reals
@@ -500,8 +509,8 @@ fn observe<M: Model>(s: &Slave, iface: &Interface<M>) -> Row {
 /// Steps `k0..k0 + n` of size `h` from start time 0, setting the drive input
 /// of `variant` before each; the outputs after every step.
 #[track_caller]
-fn run<M: Model>(
-    s: &Slave,
+pub(crate) fn run<M: Model, D: Driver>(
+    s: &D,
     iface: &Interface<M>,
     variant: u32,
     k0: u64,
@@ -511,19 +520,21 @@ fn run<M: Model>(
     let mut rows = Vec::with_capacity(n as usize);
     for k in k0..k0 + n {
         let value = iface.drive_value(variant, k);
-        let status = s.set_real(&[iface.drive.value_reference], &[value]);
+        let status = s.set_reals(&[iface.drive.value_reference], &[value]);
         assert_eq!(
             status,
             Status::Ok,
-            "fmi2SetReal({} = {value}) before step {k}: {}",
+            "{}: set {} = {value} before step {k}: {}",
+            D::FMI,
             iface.drive.name,
             show(&s.take_log())
         );
-        let status = s.do_step(k as f64 * h, h);
+        let status = s.step(k as f64 * h, h);
         assert_eq!(
             status,
             Status::Ok,
-            "fmi2DoStep(t = {}, h = {h}) at step {k}: {}",
+            "{}DoStep(t = {}, h = {h}) at step {k}: {}",
+            D::FMI,
             k as f64 * h,
             show(&s.take_log())
         );
@@ -551,7 +562,12 @@ fn output_name<M: Model>(iface: &Interface<M>, column: usize) -> String {
 
 /// Bit-exact comparison of two runs, naming the first difference.
 #[track_caller]
-fn assert_same<M: Model>(iface: &Interface<M>, what: &str, expected: &[Row], actual: &[Row]) {
+pub(crate) fn assert_same<M: Model>(
+    iface: &Interface<M>,
+    what: &str,
+    expected: &[Row],
+    actual: &[Row],
+) {
     assert_eq!(expected.len(), actual.len(), "{what}: run lengths differ");
     for (step, (e, a)) in expected.iter().zip(actual).enumerate() {
         if let Some(column) = (0..e.len()).find(|&i| e[i] != a[i]) {
@@ -577,7 +593,7 @@ fn assert_same<M: Model>(iface: &Interface<M>, what: &str, expected: &[Row], act
 }
 
 /// What lives at byte `offset` of a serialized state of `M`.
-fn blob_field<M: Model>(offset: usize) -> String {
+pub(crate) fn blob_field<M: Model>(offset: usize) -> String {
     let guid_len = M::GUID.len();
     let payload = 22 + guid_len;
     if offset < payload {
@@ -604,7 +620,7 @@ fn blob_field<M: Model>(offset: usize) -> String {
 /// Byte comparison of two state blobs of `M` that names the first
 /// difference and the field it is in.
 #[track_caller]
-fn assert_same_bytes<M: Model>(what: &str, expected: &[u8], actual: &[u8]) {
+pub(crate) fn assert_same_bytes<M: Model>(what: &str, expected: &[u8], actual: &[u8]) {
     if expected == actual {
         return;
     }
@@ -630,7 +646,7 @@ fn assert_same_bytes<M: Model>(what: &str, expected: &[u8], actual: &[u8]) {
 
 /// Guard against vacuous comparisons: some Real output must move.
 #[track_caller]
-fn assert_nontrivial<M: Model>(iface: &Interface<M>, rows: &[Row]) {
+pub(crate) fn assert_nontrivial<M: Model>(iface: &Interface<M>, rows: &[Row]) {
     let moving = (0..iface.real_outputs.len()).any(|i| rows.iter().any(|r| r[i] != rows[0][i]));
     assert!(
         moving,
@@ -651,11 +667,11 @@ fn reference_run<M: Model>(library: &Library, iface: &Interface<M>, n: u64, h: f
 }
 
 /// The FMU time after `k` steps of `h` from 0, as the core keeps it (whole ns).
-fn ns_time(k: u64, h: f64) -> f64 {
+pub(crate) fn ns_time(k: u64, h: f64) -> f64 {
     (k * (h * 1e9).round() as u64) as f64 / 1e9
 }
 
-fn nominal_step<M: Model>() -> f64 {
+pub(crate) fn nominal_step<M: Model>() -> f64 {
     M::DEFAULT_EXPERIMENT.step_size
 }
 
