@@ -21,6 +21,7 @@ impl Fmu for Controller {
     };
 
     const FUZZ_SEED: u64 = 0x0C7A_0001;
+    const FUZZ3_SEED: u64 = 0x0C7A_3001;
 
     fn configure_fuzz(cfg: &mut FuzzConfig) {
         // Communication steps must be whole multiples of sample_period (0.01 s).

@@ -1,4 +1,5 @@
-//! The FMUs under test and what differs between them. `tests/abi.rs` and
+//! The FMUs under test and what differs between them. `tests/abi.rs`,
+//! `tests/abi_fmi3.rs` (the FMI 3.0 interface of the same binaries) and
 //! `tests/reliability.rs` run the `fmi2_testkit` suites over every row of
 //! [`for_each_fmu!`], each FMU in a test module of its own
 //! (`plant::fmu_state_get_set_serialize`); the checks that pair an FMU with
@@ -13,6 +14,7 @@ mod plant;
 
 use fmi2::Model;
 use fmi2_testkit::conformance::CompareToUniform;
+use fmi2_testkit::fmi3::loader::Instance3;
 use fmi2_testkit::fuzz::FuzzConfig;
 use fmi2_testkit::loader::Slave;
 use std::any::TypeId;
@@ -65,6 +67,8 @@ pub trait Fmu: Model {
     const COMPARE_TO_UNIFORM: CompareToUniform<'static>;
     /// Default seed of the CI fuzz run.
     const FUZZ_SEED: u64;
+    /// Default seed of the CI fuzz run of the FMI 3.0 interface.
+    const FUZZ3_SEED: u64;
     /// The fuzzer's settings for this FMU (the other FMUs' state blobs are
     /// added by the suite).
     fn configure_fuzz(cfg: &mut FuzzConfig);
@@ -85,6 +89,8 @@ pub trait Fmu: Model {
 pub trait ErrorReachable: Fmu {
     /// Make the next step fail.
     fn provoke_error(s: &Slave);
+    /// The same through the FMI 3.0 interface.
+    fn provoke_error3(s: &Instance3);
 }
 
 /// An FMU that refuses some communication step sizes.
@@ -111,5 +117,20 @@ pub mod optional {
 
     pub fn step_not_a_multiple_of_the_sample_period_is_refused<F: RefusesStepSizes>() {
         abi::step_size_rejected::<F>(&library::<F>(), F::REFUSED_STEP);
+    }
+}
+
+/// The FMI 3.0 versions of [`optional`], under the same names (the rows of
+/// [`for_each_fmu!`] list them once for both interfaces).
+pub mod optional3 {
+    use super::{library, ErrorReachable, RefusesStepSizes};
+    use fmi2_testkit::fmi3::conformance as abi3;
+
+    pub fn reset_recovers_from_the_error_state<F: ErrorReachable>() {
+        abi3::reset_from_error_state3::<F>(&library::<F>(), F::provoke_error3);
+    }
+
+    pub fn step_not_a_multiple_of_the_sample_period_is_refused<F: RefusesStepSizes>() {
+        abi3::step_size_rejected3::<F>(&library::<F>(), F::REFUSED_STEP);
     }
 }

@@ -4,6 +4,7 @@ use crate::{ErrorReachable, Fmu};
 use fmi2::Status;
 use fmi2_testkit::binary::value_reference;
 use fmi2_testkit::conformance::{self as abi, CompareToUniform};
+use fmi2_testkit::fmi3::loader::Instance3;
 use fmi2_testkit::fuzz::FuzzConfig;
 use fmi2_testkit::loader::Slave;
 use fmu_plant::Plant;
@@ -24,6 +25,7 @@ impl Fmu for Plant {
     };
 
     const FUZZ_SEED: u64 = 0x0F1A_0001;
+    const FUZZ3_SEED: u64 = 0x0F1A_3001;
 
     fn configure_fuzz(cfg: &mut FuzzConfig) {
         // Positive yaw damping makes the hull diverge: the next excited step
@@ -80,5 +82,10 @@ impl ErrorReachable for Plant {
     fn provoke_error(s: &Slave) {
         let n_r = value_reference::<Plant>("N_r");
         assert_eq!(s.set_real(&[n_r], &[1e300]), Status::Ok);
+    }
+
+    fn provoke_error3(s: &Instance3) {
+        let n_r = value_reference::<Plant>("N_r");
+        assert_eq!(s.set_float64(&[n_r], &[1e300]), Status::Ok);
     }
 }

@@ -13,7 +13,7 @@ macro_rules! abi_suite {
             type M = $fmu;
 
             #[test]
-            fn exports_exactly_the_fmi2_functions() {
+            fn exports_exactly_the_fmi2_and_fmi3_functions() {
                 abi::exported_symbols::<M>(&library::<M>());
             }
 

@@ -1,6 +1,7 @@
 //! Reliability tests of the built FMU binaries, one module per row of
 //! `fmu_conformance::for_each_fmu!`, driven only through their FMI 2.0 C
-//! symbols. One test per item of docs/reliability.md; the checks live in
+//! symbols (the `fmi3_` tests: through their FMI 3.0 symbols). One test per
+//! item of docs/reliability.md; the checks live in
 //! `fmi2_testkit::reliability`, `fmi2_testkit::fuzz` and
 //! `fmi2_testkit::conformance`.
 //!
@@ -62,6 +63,23 @@ macro_rules! reliability_suite {
                 );
             }
 
+            /// Items 1 and 2 for the FMI 3.0 interface of the same binary:
+            /// random call sequences (>= 1e5 calls) checked against the
+            /// FMI 3.0 contract, refused calls checked to change nothing,
+            /// reference episodes. The foreign blobs come from the other
+            /// FMUs' FMI 2.0 interface: the blob format is shared.
+            #[test]
+            fn fmi3_fuzz_random_call_sequences() {
+                let _alone = alone();
+                let mut cfg = fuzz_config(fuzz::calls_from_env(100_000));
+                cfg.seed = fuzz::seed_from_env(M::FUZZ3_SEED);
+                reliability::fuzz3_random_call_sequences::<M>(
+                    &library::<M>(),
+                    &cfg,
+                    M::UNREACHABLE_STATES,
+                );
+            }
+
             /// Item 3: hostile FMU-state blobs.
             #[test]
             fn hostile_state_blobs_are_refused() {
@@ -103,6 +121,13 @@ macro_rules! reliability_suite {
             fn sixteen_instances_on_eight_threads() {
                 let _alone = alone();
                 abi::parallel_instances_migrating::<M>(&library::<M>(), 16, 8);
+            }
+
+            /// Item 5 through FMI 3.0: 16 instances stepped from 8 threads.
+            #[test]
+            fn fmi3_sixteen_instances_on_eight_threads() {
+                let _alone = alone();
+                fmi2_testkit::fmi3::conformance::parallel_instances_migrating3::<M>(&library::<M>(), 16, 8);
             }
 
             /// Item 6: 24 h of simulated time at 0.01 s (8.64 million steps).
