@@ -1,7 +1,8 @@
 //! Cost of one `fmi2DoStep(t, 0.01)` of `AuvHeadingController` through the C
 //! ABI, and beside each case one `fmi3DoStep` of the same binary (id
-//! `<case>/fmi3`, the ratio in the table), for each strategy (PID, ADRC, FOADRC, fusion), with the Grünwald-Letnikov
-//! operators at L = 100, 1000 and 10 000 and with Oustaloup's approximation,
+//! `<case>/fmi3`, the ratio in the table), for each strategy (PID, ADRC,
+//! FOADRC, fusion), with the Grünwald-Letnikov operators at L = 100, 1000
+//! and 10 000 and with Oustaloup's approximation,
 //! plus memory per instance, allocations per step and cost after a long run.
 //! `cargo bench -p fmu-benches --bench controller_step` (add `-- fusion` to filter).
 //!

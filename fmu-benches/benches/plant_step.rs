@@ -1,7 +1,7 @@
 //! Cost of one `fmi2DoStep(t, 0.01)` of `AuvHeadingPlant` through the C ABI,
 //! and beside each case one `fmi3DoStep` of the same binary (id
-//! `<case>/fmi3`, the ratio in the table), in paper mode, spectral mode (100 components), nonlinear hull and calm
-//! water, plus memory per instance, allocations per step and cost after a
+//! `<case>/fmi3`, the ratio in the table), in paper mode, spectral mode (100
+//! components), nonlinear hull and calm water, plus memory per instance, allocations per step and cost after a
 //! long run. `cargo bench -p fmu-benches --bench plant_step` (add `-- paper` to filter).
 //!
 //! The binary under test is the cdylib that `cargo bench` built for this

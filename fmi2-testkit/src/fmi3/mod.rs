@@ -8,7 +8,7 @@ pub mod conformance;
 pub mod fuzz;
 pub mod loader;
 
-use fmi2::variables::VarType;
+use fmi2::variables::{VarType, FMI3_TIME_VALUE_REFERENCE};
 use fmi2::{Model, Status};
 use loader::Instance3;
 use std::path::PathBuf;
@@ -88,8 +88,9 @@ pub fn variables3<M: Model>() -> Vec<Var3> {
 }
 
 /// Every value of every FMI 3.0 variable of `M` as bits, read with one call
-/// per type (`None` if a getter refused): what "a refused call changes
-/// nothing" compares.
+/// per type, and last the FMU time (the independent variable `time`;
+/// `None` if a getter refused): what "a refused call changes nothing"
+/// compares.
 pub fn snapshot<M: Model>(s: &Instance3) -> Option<Vec<u64>> {
     let vars = variables3::<M>();
     let of = |ty: Type3| -> (Vec<u32>, usize) {
@@ -116,5 +117,8 @@ pub fn snapshot<M: Model>(s: &Instance3) -> Option<Vec<u64>> {
     let (status, values) = s.get_boolean(&vrs, n);
     (status == Status::Ok).then_some(())?;
     bits.extend(values.iter().map(|&x| x as u64));
+    let (status, time) = s.get_float64(&[FMI3_TIME_VALUE_REFERENCE], 1);
+    (status == Status::Ok).then_some(())?;
+    bits.push(time[0].to_bits());
     Some(bits)
 }

@@ -18,7 +18,7 @@ use crate::conformance::{
 use crate::loader::LogRecord;
 use fmi2::model::Model;
 use fmi2::types::Status;
-use fmi2::variables::{Causality, VarType, Variability, Variable};
+use fmi2::variables::{Causality, VarType, Variability, Variable, FMI3_TIME_VALUE_REFERENCE};
 use std::path::Path;
 use std::ptr::{null, null_mut};
 
@@ -180,12 +180,11 @@ fn step(s: &Instance3, t: f64, h: f64) -> Status {
     s.do_step(t, h).0
 }
 
-/// The FMU time: `lastSuccessfulTime` of a refused `fmi3DoStep` at an
-/// impossible time (a refused step reports the unchanged time).
+/// The FMU time: FMI 3.0's independent variable `time`, read with
+/// fmi3GetFloat64 (panics if refused).
+#[track_caller]
 fn fmu_time(s: &Instance3) -> f64 {
-    let (_, out) = s.do_step(-1.0, 1.0);
-    let _ = s.take_log();
-    out.last_successful_time
+    get_f64(s, FMI3_TIME_VALUE_REFERENCE)
 }
 
 /// The raw instance pointer and API of `s`, for calls the wrapper does not

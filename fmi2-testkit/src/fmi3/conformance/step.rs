@@ -121,6 +121,11 @@ pub fn do_step_arguments3<M: Model>(library: &Path) {
         },
         "the outputs of an accepted step"
     );
+    assert_eq!(
+        fmu_time(&s).to_bits(),
+        ns_time(4, h).to_bits(),
+        "the independent variable time after 4 steps"
+    );
     rows.push(observe(&s, &iface));
     ok(&s, "set input", || {
         s.set_float64(&[iface.drive.value_reference], &[iface.drive_value(0, 4)])

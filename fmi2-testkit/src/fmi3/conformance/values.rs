@@ -4,7 +4,7 @@
 
 use super::*;
 use crate::fmi3::{snapshot, variables3};
-use fmi2::variables::OutOfRange;
+use fmi2::variables::{OutOfRange, FMI3_TIME_VALUE_REFERENCE};
 
 /// A typed function without variables, called with `(vrs, n)`.
 type Typed<'a> = Box<dyn Fn(*const u32, usize) -> Status + 'a>;
@@ -59,8 +59,16 @@ pub fn value_references3<M: Model>(library: &Path) {
         });
         assert_eq!(
             snap.len(),
-            variables3::<M>().iter().map(|v| v.len).sum::<usize>(),
-            "{phase}: one value per element"
+            variables3::<M>().iter().map(|v| v.len).sum::<usize>() + 1,
+            "{phase}: one value per element and the time"
+        );
+        let time_text = FMI3_TIME_VALUE_REFERENCE.to_string();
+        refused::<M>(
+            &s,
+            &format!("fmi3SetFloat64 of the independent variable time {phase}"),
+            "fmi3SetFloat64",
+            &["time", &time_text],
+            || s.set_float64(&[FMI3_TIME_VALUE_REFERENCE], &[1.0]),
         );
         // Getters: a bad reference anywhere in the call writes nothing.
         let mut f = [-7.5f64; 12];
