@@ -26,6 +26,11 @@ pub trait Driver {
     fn step(&self, t: f64, h: f64) -> Status;
     /// Start 0, no stop time, enter and exit initialization.
     fn init(&self) -> Status;
+    /// Start 0, no stop time, enter Initialization Mode (FMI 2.0: setup
+    /// and enter).
+    fn enter_init(&self) -> Status;
+    fn reset_instance(&self) -> Status;
+    fn terminate_instance(&self) -> Status;
 }
 
 impl Driver for Slave<'_> {
@@ -47,6 +52,17 @@ impl Driver for Slave<'_> {
     }
     fn init(&self) -> Status {
         self.initialize()
+    }
+    fn enter_init(&self) -> Status {
+        self.setup_experiment(None, 0.0, None)
+            .worst(self.enter_initialization_mode())
+    }
+    fn reset_instance(&self) -> Status {
+        self.reset()
+    }
+    fn terminate_instance(&self) -> Status {
+        // SAFETY: live component.
+        crate::loader::status(unsafe { (self.api.terminate)(self.component) })
     }
 }
 
@@ -91,5 +107,14 @@ impl Driver for Instance3<'_> {
     }
     fn init(&self) -> Status {
         self.initialize()
+    }
+    fn enter_init(&self) -> Status {
+        self.enter_initialization_mode(None, 0.0, None)
+    }
+    fn reset_instance(&self) -> Status {
+        self.reset()
+    }
+    fn terminate_instance(&self) -> Status {
+        self.terminate()
     }
 }

@@ -8,49 +8,74 @@ use super::*;
 /// `fmi2Terminate` right after `fmi2Reset` is accepted.
 pub fn reset<M: Model>(library: &Path) {
     let lib = load(library);
+    reset_of::<M, _>(&instance::<M>(&lib, "reset"));
+}
+
+/// [`reset`] on a fresh instance `s` of either interface (FMI 3.0: from
+/// Step Mode, Terminated, after a refused call, Instantiated and
+/// Initialization Mode).
+pub(crate) fn reset_of<M: Model, D: Driver>(s: &D) {
     let iface = Interface::<M>::new();
     let h = nominal_step::<M>();
     let n = 200;
-    let s = instance::<M>(&lib, "reset");
-    let start_value = get_real1(&s, iface.drive.value_reference);
-    initialize(&s);
-    let first = run(&s, &iface, 0, 0, n, h);
+    let f = |name: &str| format!("{}{name}", D::FMI);
+    let drive = iface.drive.value_reference;
+    let read_drive = || {
+        let (status, v) = s.get_reals(&[drive]);
+        assert_eq!(
+            status,
+            Status::Ok,
+            "get {}: {}",
+            iface.drive.name,
+            show(&s.take_log())
+        );
+        v[0]
+    };
+    let start_value = read_drive();
+    ok(s, "initialize", || s.init());
+    let first = run(s, &iface, 0, 0, n, h);
     assert_nontrivial(&iface, &first);
     let again = |what: &str| {
         assert_eq!(
-            get_real1(&s, iface.drive.value_reference).to_bits(),
+            read_drive().to_bits(),
             start_value.to_bits(),
-            "{what}: fmi2Reset did not restore the start value of {}",
+            "{what}: {} did not restore the start value of {}",
+            f("Reset"),
             iface.drive.name
         );
-        initialize(&s);
-        let rows = run(&s, &iface, 0, 0, n, h);
+        ok(s, "initialize", || s.init());
+        let rows = run(s, &iface, 0, 0, n, h);
         assert_same(&iface, what, &first, &rows);
     };
-    ok(&s, "fmi2Reset from StepComplete", || s.reset());
-    again("a run after fmi2Reset from StepComplete");
-    ok(&s, "fmi2Terminate", || terminate(&s));
-    ok(&s, "fmi2Reset from Terminated", || s.reset());
-    again("a run after fmi2Reset from Terminated");
+    let reset = || s.reset_instance();
+    ok(s, &f("Reset from stepping"), reset);
+    again(&format!("a run after {} while stepping", f("Reset")));
+    ok(s, &f("Terminate"), || s.terminate_instance());
+    ok(s, &f("Reset from Terminated"), reset);
+    again(&format!("a run after {} from Terminated", f("Reset")));
     expect(
-        &s,
-        "a refused fmi2DoStep",
+        s,
+        &format!("a refused {}", f("DoStep")),
         Status::Error,
-        "fmi2DoStep",
+        &f("DoStep"),
         &[],
-        || s.do_step(-1.0, h),
+        || s.step(-1.0, h),
     );
-    ok(&s, "fmi2Reset after fmi2Error", || s.reset());
-    ok(&s, "fmi2Terminate right after fmi2Reset", || terminate(&s));
-    ok(&s, "fmi2Reset from Terminated (again)", || s.reset());
-    ok(&s, "fmi2Reset from Instantiated", || s.reset());
-    ok(&s, "set input", || {
-        s.set_real(&[iface.drive.value_reference], &[0.75])
-    });
-    ok(&s, "setup", || setup(&s, 0.0, None));
-    ok(&s, "enter", || enter_init(&s));
-    ok(&s, "fmi2Reset from InitializationMode", || s.reset());
-    again("a run after fmi2Reset from InitializationMode");
+    ok(s, &f("Reset after an error"), reset);
+    ok(
+        s,
+        &format!("{} right after {}", f("Terminate"), f("Reset")),
+        || s.terminate_instance(),
+    );
+    ok(s, &f("Reset from Terminated (again)"), reset);
+    ok(s, &f("Reset from Instantiated"), reset);
+    ok(s, "set input", || s.set_reals(&[drive], &[0.75]));
+    ok(s, "enter initialization", || s.enter_init());
+    ok(s, &f("Reset from initialization mode"), reset);
+    again(&format!(
+        "a run after {} from initialization mode",
+        f("Reset")
+    ));
 }
 
 /// `provoke` is called on a fresh instance before initialization and must set

@@ -25,19 +25,7 @@ pub fn do_step_arguments<M: Model>(library: &Path) {
         "the FMU time after 3 steps of {h} s"
     );
     let outputs = observe(&s, &iface);
-    let cases: [(f64, f64, &str); 11] = [
-        (t, 0.0, "h = 0"),
-        (t, -h, "h < 0"),
-        (t, -0.0, "h = -0"),
-        (t, f64::NAN, "h = NaN"),
-        (t, f64::INFINITY, "h = inf"),
-        (f64::NAN, h, "time = NaN"),
-        (f64::INFINITY, h, "time = inf"),
-        (t + 1e-3, h, "time + 1e-3"),
-        (t - 1e-3, h, "time - 1e-3"),
-        (t + h, h, "time one step ahead"),
-        (t, 1e-12, "h below 1 ns"),
-    ];
+    let cases = bad_step_arguments(t, h);
     for (time, size, what) in cases {
         expect(
             &s,
@@ -175,6 +163,26 @@ pub fn do_step_arguments<M: Model>(library: &Path) {
     );
     ok(&s, "fmi2DoStep at 10", || s.do_step(10.0, h));
     assert!((fmu_time(&s) - (10.0 + h)).abs() < 1e-12);
+}
+
+/// The communication points and step sizes both interfaces must refuse at
+/// FMU time `t` with nominal step `h`, named: step sizes zero, negative,
+/// -0, NaN, infinite or below 1 ns; times NaN, infinite, off by 1e-3 either
+/// way or a step ahead.
+pub(crate) fn bad_step_arguments(t: f64, h: f64) -> [(f64, f64, &'static str); 11] {
+    [
+        (t, 0.0, "h = 0"),
+        (t, -h, "h < 0"),
+        (t, -0.0, "h = -0"),
+        (t, f64::NAN, "h = NaN"),
+        (t, f64::INFINITY, "h = inf"),
+        (f64::NAN, h, "time = NaN"),
+        (f64::INFINITY, h, "time = inf"),
+        (t + 1e-3, h, "time + 1e-3"),
+        (t - 1e-3, h, "time - 1e-3"),
+        (t + h, h, "time one step ahead"),
+        (t, 1e-12, "h below 1 ns"),
+    ]
 }
 
 /// Which outputs of a variable-step run must match a uniform-step run, and how

@@ -355,6 +355,14 @@ impl<'l, M: Model> Fuzzer<'l, M> {
     ) {
         self.count(function, status);
         let describe = |log: &[LogRecord]| crate::conformance::show(log);
+        // FMI 3.0 co-simulation without event mode documents OK, Warning and
+        // Error only (no status query returns Discard any more).
+        if matches!(status, Status::Discard | Status::Fatal) {
+            self.violation(format!(
+                "{function} {case}: undocumented status {status:?}{}",
+                describe(log)
+            ));
+        }
         if let Some(line) = log
             .iter()
             .find(|r| r.message.contains("internal error") || r.message.contains("panicked"))

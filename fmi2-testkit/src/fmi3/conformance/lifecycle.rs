@@ -100,50 +100,11 @@ pub fn illegal_call_sequences3<M: Model>(library: &Path) {
 /// `fmi3Reset` from Step Mode, Terminated, after a refused call, from
 /// Instantiated and from Initialization Mode returns `fmi3OK`, restores the
 /// start values, and a fresh run reproduces the first bit for bit;
-/// `fmi3Terminate` right after `fmi3Reset` (in Instantiated) is accepted.
+/// `fmi3Terminate` right after `fmi3Reset` (in Instantiated) is accepted
+/// (the FMI 2.0 suite's check, through fmi3).
 pub fn reset3<M: Model>(library: &Path) {
     let lib = load3(library);
-    let iface = Interface::<M>::new();
-    let h = nominal::<M>();
-    let n = 200;
-    let s = instance::<M>(&lib, "reset");
-    let drive = iface.drive.value_reference;
-    let start_value = get_f64(&s, drive);
-    ok(&s, "initialize", || s.initialize());
-    let first = run(&s, &iface, 0, 0, n, h);
-    assert_nontrivial(&iface, &first);
-    let again = |what: &str| {
-        assert_eq!(
-            get_f64(&s, drive).to_bits(),
-            start_value.to_bits(),
-            "{what}: fmi3Reset did not restore the start value of {}",
-            iface.drive.name
-        );
-        ok(&s, "initialize", || s.initialize());
-        let rows = run(&s, &iface, 0, 0, n, h);
-        assert_same(&iface, what, &first, &rows);
-    };
-    ok(&s, "fmi3Reset from Step Mode", || s.reset());
-    again("a run after fmi3Reset from Step Mode");
-    ok(&s, "fmi3Terminate", || s.terminate());
-    ok(&s, "fmi3Reset from Terminated", || s.reset());
-    again("a run after fmi3Reset from Terminated");
-    expect(
-        &s,
-        "a refused fmi3DoStep",
-        Status::Error,
-        "fmi3DoStep",
-        &[],
-        || step(&s, -1.0, h),
-    );
-    ok(&s, "fmi3Reset after fmi3Error", || s.reset());
-    ok(&s, "fmi3Terminate right after fmi3Reset", || s.terminate());
-    ok(&s, "fmi3Reset from Terminated (again)", || s.reset());
-    ok(&s, "fmi3Reset from Instantiated", || s.reset());
-    ok(&s, "set input", || s.set_float64(&[drive], &[0.75]));
-    ok(&s, "enter", || enter(&s));
-    ok(&s, "fmi3Reset from Initialization Mode", || s.reset());
-    again("a run after fmi3Reset from Initialization Mode");
+    crate::conformance::reset_of::<M, _>(&instance::<M>(&lib, "reset"));
 }
 
 /// `provoke` sets a fresh instance up (before initialization, through FMI

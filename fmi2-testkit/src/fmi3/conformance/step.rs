@@ -29,19 +29,7 @@ pub fn do_step_arguments3<M: Model>(library: &Path) {
         "the FMU time after 3 steps of {h} s"
     );
     let outputs = observe(&s, &iface);
-    let cases: [(f64, f64, &str); 11] = [
-        (t, 0.0, "h = 0"),
-        (t, -h, "h < 0"),
-        (t, -0.0, "h = -0"),
-        (t, f64::NAN, "h = NaN"),
-        (t, f64::INFINITY, "h = inf"),
-        (f64::NAN, h, "time = NaN"),
-        (f64::INFINITY, h, "time = inf"),
-        (t + 1e-3, h, "time + 1e-3"),
-        (t - 1e-3, h, "time - 1e-3"),
-        (t + h, h, "time one step ahead"),
-        (t, 1e-12, "h below 1 ns"),
-    ];
+    let cases = crate::conformance::bad_step_arguments(t, h);
     for (time, size, what) in cases {
         let _ = s.take_log();
         let (status, out) = s.do_step(time, size);
