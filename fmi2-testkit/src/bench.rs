@@ -175,6 +175,8 @@ pub struct Row {
     ns: f64,
     /// The same case through fmi3DoStep.
     ns3: f64,
+    /// fmi3DoStep / fmi2DoStep from [`paired_ratio`].
+    paired: f64,
     first_minute_ns: f64,
     after_hour_ns: f64,
     bytes: usize,
@@ -226,6 +228,26 @@ fn measured_median(samples: Vec<(u64, Duration)>) -> Option<f64> {
     Some(median(&mut per_step))
 }
 
+/// The ratio fmi3DoStep / fmi2DoStep measured in alternating blocks of
+/// 1000 steps of two fresh instances (101 pairs, the median of the pairs'
+/// ratios): criterion measures the two benches one after the other, so a
+/// change of machine load between them shows up as a difference; pairing
+/// adjacent blocks cancels it.
+fn paired_ratio<M: Model>(library: &Library, library3: &Library3, case: &Case) -> f64 {
+    let mut two = Stepper::<M>::new(library, case);
+    let mut three = Stepper3::new::<M>(library3, case);
+    two.steps(1000);
+    three.steps(1000);
+    let mut ratios: Vec<f64> = (0..101)
+        .map(|_| {
+            let t2 = two.steps(1000).as_nanos() as f64;
+            let t3 = three.steps(1000).as_nanos() as f64;
+            t3 / t2
+        })
+        .collect();
+    median(&mut ratios)
+}
+
 /// Criterion id of the fmi3DoStep bench of a case.
 pub fn fmi3_id(case: &Case) -> String {
     format!("{}/fmi3", case.id)
@@ -267,6 +289,7 @@ pub fn run_case<M: Model>(
     }
     let ns = measured_median(samples.into_inner())?;
     let ns3 = measured_median(samples3.into_inner())?;
+    let paired = paired_ratio::<M>(library, library3, case);
 
     // Cost over the first simulated minute, then after one simulated hour.
     let mut fresh = Stepper::<M>::new(library, case);
@@ -281,6 +304,7 @@ pub fn run_case<M: Model>(
         budget_ns: case.budget_ns,
         ns,
         ns3,
+        paired,
         first_minute_ns,
         after_hour_ns,
         bytes,
@@ -300,16 +324,18 @@ pub fn print_table<M: Model>(rows: &[Row], memory_budget: usize) {
     println!();
     println!(
         "{} fmi2DoStep(t, 0.01) through the C ABI, ns per step (median of criterion's samples); \
-         fmi3: fmi3DoStep of the same binary, same case (id <case>/fmi3); the budget and \
-         verdict are fmi2DoStep's",
+         fmi3: fmi3DoStep of the same binary, same case (id <case>/fmi3); paired: \
+         fmi3/fmi2 in alternating blocks (the verdict's FMI 3.0 criterion, <= 1.05); the \
+         budget is fmi2DoStep's",
         M::MODEL_IDENTIFIER
     );
     println!(
-        "{:<28} {:>9} {:>9} {:>9} {:>8} {:>12} {:>12} {:>11} {:>9} {:>12}  verdict",
+        "{:<28} {:>9} {:>9} {:>9} {:>7} {:>8} {:>12} {:>12} {:>11} {:>9} {:>12}  verdict",
         "case",
         "ns/step",
         "fmi3",
         "fmi3/fmi2",
+        "paired",
         "budget",
         "first 60 s",
         "after 1 h",
@@ -321,18 +347,19 @@ pub fn print_table<M: Model>(rows: &[Row], memory_budget: usize) {
         let time_ok = r.budget_ns.is_none_or(|b| r.ns <= b);
         let memory_ok = r.bytes <= memory_budget;
         println!(
-            "{:<28} {:>9.1} {:>9.1} {:>9.3} {:>8} {:>12.1} {:>12.1} {:>11} {:>9} {:>12}  {}",
+            "{:<28} {:>9.1} {:>9.1} {:>9.3} {:>7.3} {:>8} {:>12.1} {:>12.1} {:>11} {:>9} {:>12}  {}",
             r.id,
             r.ns,
             r.ns3,
             r.ns3 / r.ns,
+            r.paired,
             r.budget_ns.map_or("-".into(), |b| format!("{b:.0}")),
             r.first_minute_ns,
             r.after_hour_ns,
             r.bytes,
             memory_budget,
             r.allocations,
-            if r.ns3 > FMI3_SLACK * r.ns {
+            if r.paired > FMI3_SLACK {
                 "FMI3 OVER 5 %"
             } else {
                 verdict(time_ok && memory_ok && r.allocations == 0)
