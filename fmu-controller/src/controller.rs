@@ -15,7 +15,7 @@ use crate::foadrc::{Foadrc, FoadrcParams};
 use crate::manoeuvre::ManoeuvreDetector;
 use crate::params::ControllerParams;
 use crate::pid::Pid;
-use crate::rate_filter::RateFilter;
+use crate::rate_filter::{RateFilter, MAX_SAMPLED_RATE};
 use crate::sea_state_estimator::SeaStateEstimator;
 use crate::shadow::{pid_command, DisturbanceObserver, LawParams, ShadowLoop};
 use crate::supervisor::{Observation, Supervisor, Switch, SwitchingParams, ADRC, FOADRC, PID};
@@ -203,6 +203,18 @@ impl Controller {
         let p = self.params;
         if p.laws.foadrc.memory == 0 {
             return Err("foadrc_memory must be at least 1".into());
+        }
+        let (wn_h, damping_h) = (
+            p.laws.rate_filter_frequency * p.laws.h,
+            2.0 * p.laws.rate_filter_damping * p.laws.rate_filter_frequency * p.laws.h,
+        );
+        if !(wn_h <= MAX_SAMPLED_RATE && damping_h <= MAX_SAMPLED_RATE) {
+            return Err(format!(
+                "rate_filter_frequency = {} rad/s with rate_filter_damping = {} and sample_period = {} s \
+                 is beyond the rate filter's range (frequency x period and 2 x damping x frequency x \
+                 period at most {MAX_SAMPLED_RATE})",
+                p.laws.rate_filter_frequency, p.laws.rate_filter_damping, p.laws.h
+            ));
         }
         // Start on the wrapped measurement: the laws only use differences, and
         // a huge (but finite) input must not overflow the degree conversion.
@@ -482,6 +494,23 @@ mod tests {
     use super::*;
     use crate::fractional::FractionalMethod;
     use fmi2_testkit::persist::{every_truncation_is_refused, load, saved};
+
+    /// A huge but finite rate-filter frequency (which the variable table
+    /// accepts: it has no maximum) is refused by name at initialization
+    /// instead of overflowing the filter's discretization.
+    #[test]
+    fn an_out_of_range_rate_filter_is_refused_at_initialization() {
+        for (frequency, damping) in [(1e300, 0.7), (f64::MAX, 0.7), (15.0, 1e300)] {
+            let mut c = Controller::default();
+            c.params.laws.rate_filter_frequency = frequency;
+            c.params.laws.rate_filter_damping = damping;
+            let error = c.initialize().unwrap_err();
+            assert!(error.contains("rate_filter_frequency"), "{error}");
+        }
+        let mut c = Controller::default();
+        c.params.laws.rate_filter_frequency = 1e7;
+        c.initialize().unwrap();
+    }
 
     #[test]
     fn steps_must_be_whole_samples() {

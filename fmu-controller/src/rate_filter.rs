@@ -14,10 +14,19 @@ pub struct RateFilter {
     x: [f64; 2],
 }
 
+/// Most squarings [`expm3`] makes (a norm of 2^1000 is far beyond any filter).
+const MAX_SQUARINGS: f64 = 1000.0;
+
+/// Largest `wn h` and `2 zeta wn h` the filter accepts: beyond, the
+/// discretization means nothing (the filter settles within a sample anyway).
+pub const MAX_SAMPLED_RATE: f64 = 1e6;
+
 /// e^(M t) for a 3x3 matrix by scaling and squaring with a Taylor series.
 fn expm3(m: [[f64; 3]; 3], t: f64) -> [[f64; 3]; 3] {
     let norm = m.iter().flatten().map(|x| x.abs()).sum::<f64>() * t.abs();
-    let squarings = libm::log2(norm.max(1.0)).ceil() as i32 + 4;
+    // Bounded, so that no norm (even an infinite one) overflows the count;
+    // the controller refuses such parameters at initialization.
+    let squarings = libm::log2(norm.max(1.0)).ceil().min(MAX_SQUARINGS) as i32 + 4;
     let scale = t / 2f64.powi(squarings);
     let a = m.map(|row| row.map(|x| x * scale));
     let mul = |x: &[[f64; 3]; 3], y: &[[f64; 3]; 3]| {
