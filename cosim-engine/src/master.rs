@@ -117,6 +117,22 @@ pub struct ParameterGroup {
     pub values: Vec<(String, Value)>,
 }
 
+impl ParameterGroup {
+    /// The values as the Python master shows them: `{'name': value, ...}`.
+    pub fn display(&self) -> String {
+        let items: Vec<String> = self
+            .values
+            .iter()
+            .map(|(name, value)| match value {
+                Value::Real(x) => format!("'{name}': {x:?}"),
+                Value::Integer(i) => format!("'{name}': {i}"),
+                Value::Boolean(b) => format!("'{name}': {}", if *b { "True" } else { "False" }),
+            })
+            .collect();
+        format!("{{{}}}", items.join(", "))
+    }
+}
+
 /// One run's inputs; the series hold one value per communication point.
 pub struct Run<'a> {
     pub start_time: f64,
@@ -658,10 +674,12 @@ impl Master {
                 if status > WARNING {
                     let mut failure =
                         self.failure(Phase::SettingParameters, 0, t0, function, status);
+                    // "setting the parameters failed at step 0 (t = 0 s): " says nothing here.
+                    let reason = failure.message.split_once("): ").map_or("", |(_, r)| r);
                     failure.message = format!(
-                        "setting the {} parameters failed: {}",
+                        "setting the {} parameters {} failed: {reason}",
                         self.fmu(group.target).model_identifier(),
-                        failure.message
+                        group.display()
                     );
                     return Err(failure);
                 }
@@ -681,8 +699,9 @@ impl Master {
             function: "",
             status: -1,
             message: format!(
-                "setting the {} parameters failed: {message}",
-                fmu.model_identifier()
+                "setting the {} parameters {} failed: {message}",
+                fmu.model_identifier(),
+                group.display()
             ),
         };
         let mut out = TypedValues::default();
