@@ -5,8 +5,8 @@
 
 use crate::description::ModelDescription;
 use fmi2::types::{CallbackFunctions, Component};
-use fmi2_loader::{Api, Library};
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use fmi2_loader::{c_text, variadic_logger, Api, Library};
+use std::ffi::{c_char, c_int, c_void, CString};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -43,9 +43,7 @@ struct LogSink {
     file: Option<Mutex<std::fs::File>>,
 }
 
-/// The importer-side logger. FMI 2.0 declares it variadic; a function with
-/// the same leading parameters is what C and Python importers pass (the
-/// messages are pre-formatted by our FMUs; `%%` is shown as `%`).
+/// The engine's logger (made variadic by [`variadic_logger`]); `%%` is shown as `%`.
 unsafe extern "C" fn log_line(
     environment: *mut c_void,
     instance: *const c_char,
@@ -53,22 +51,15 @@ unsafe extern "C" fn log_line(
     category: *const c_char,
     message: *const c_char,
 ) {
-    let text = |p: *const c_char| {
-        if p.is_null() {
-            String::from("<NULL>")
-        } else {
-            // SAFETY: the FMU passes NUL-terminated strings.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
-    };
     // SAFETY: `environment` is the LogSink box owned by the Fmu.
     let sink = unsafe { &*(environment as *const LogSink) };
+    // SAFETY: the FMU passes NUL-terminated strings.
+    let (instance, category, message) =
+        unsafe { (c_text(instance), c_text(category), c_text(message)) };
     let line = format!(
-        "[{}] {} {}: {}",
+        "[{}] {instance} {category}: {}",
         status_name(status),
-        text(instance),
-        text(category),
-        text(message).replace("%%", "%")
+        message.replace("%%", "%")
     );
     // Never panic here: this runs inside the FMU's call (extern "C").
     if let Some(file) = &sink.file {
@@ -82,13 +73,8 @@ unsafe extern "C" fn log_line(
 }
 
 fn callbacks(sink: &LogSink) -> CallbackFunctions {
-    type Plain =
-        unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-    type Variadic =
-        unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
     CallbackFunctions {
-        // SAFETY: see `log_line`: same leading parameters, no varargs read.
-        logger: Some(unsafe { std::mem::transmute::<Plain, Variadic>(log_line) }),
+        logger: variadic_logger(log_line),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,

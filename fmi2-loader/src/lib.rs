@@ -152,9 +152,36 @@ pub struct LogRecord {
 /// Where the recording logger appends (the callbacks' `componentEnvironment`).
 pub type Records = Mutex<Vec<LogRecord>>;
 
-/// The importer-side logger. FMI declares it variadic; a non-variadic
-/// function with the same leading parameters is what every C and Python
-/// importer passes in practice (FMPy does the same with ctypes).
+/// A C string from an FMU's log call as text ("<NULL>" for NULL).
+///
+/// # Safety
+/// `p` is NULL or NUL-terminated.
+pub unsafe fn c_text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::from("<NULL>")
+    } else {
+        // SAFETY: the caller's promise.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+/// An importer-side FMI 2.0 logger written without varargs.
+pub type PlainLogger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
+
+/// `logger` as the variadic `fmi2CallbackLogger`. FMI declares the logger
+/// variadic; a non-variadic function with the same leading parameters that
+/// reads no varargs is what every C and Python importer passes in practice
+/// (FMPy does the same with ctypes).
+pub fn variadic_logger(logger: PlainLogger) -> fmi2::types::CallbackLogger {
+    type Variadic =
+        unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+    // SAFETY: same leading parameters; the callee reads no variadic arguments.
+    Some(unsafe { std::mem::transmute::<PlainLogger, Variadic>(logger) })
+}
+
+/// The recording logger: appends every line to the [`Records`] that
+/// `environment` points to.
 unsafe extern "C" fn record_log(
     environment: *mut c_void,
     instance: *const c_char,
@@ -162,25 +189,18 @@ unsafe extern "C" fn record_log(
     category: *const c_char,
     message: *const c_char,
 ) {
-    let text = |p: *const c_char| {
-        if p.is_null() {
-            String::from("<NULL>")
-        } else {
-            // SAFETY: the FMU passes NUL-terminated strings.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
-    };
-    // SAFETY: `environment` is the Records box owned by the Slave.
-    let records = unsafe { &*(environment as *const Records) };
-    let raw_message = text(message);
+    // SAFETY: `environment` is the Records box owned by the Slave; the FMU
+    // passes NUL-terminated strings.
+    let (records, raw_message) = unsafe { (&*(environment as *const Records), c_text(message)) };
     // Never panic here: this runs inside the FMU's call stack (extern "C").
     let mut records = records
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
     records.push(LogRecord {
-        instance: text(instance),
+        // SAFETY: as above.
+        instance: unsafe { c_text(instance) },
         status,
-        category: text(category),
+        category: unsafe { c_text(category) },
         message: raw_message.replace("%%", "%"),
         raw_message,
     });
@@ -188,34 +208,8 @@ unsafe extern "C" fn record_log(
 
 /// Callbacks whose logger appends to `records`.
 pub fn recording_callbacks(records: &Records) -> CallbackFunctions {
-    let plain: unsafe extern "C" fn(
-        *mut c_void,
-        *const c_char,
-        c_int,
-        *const c_char,
-        *const c_char,
-    ) = record_log;
     CallbackFunctions {
-        // SAFETY: see `record_log`: same leading parameters, no varargs read.
-        logger: Some(unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(
-                    *mut c_void,
-                    *const c_char,
-                    c_int,
-                    *const c_char,
-                    *const c_char,
-                ),
-                unsafe extern "C" fn(
-                    *mut c_void,
-                    *const c_char,
-                    c_int,
-                    *const c_char,
-                    *const c_char,
-                    ...
-                ),
-            >(plain)
-        }),
+        logger: variadic_logger(record_log),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,

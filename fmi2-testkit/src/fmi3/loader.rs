@@ -206,14 +206,8 @@ pub unsafe extern "C" fn record_log3(
     category: *const c_char,
     message: *const c_char,
 ) {
-    let text = |p: *const c_char| {
-        if p.is_null() {
-            String::from("<NULL>")
-        } else {
-            // SAFETY: the FMU passes NUL-terminated strings.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
-    };
+    // SAFETY: the FMU passes NUL-terminated strings (or NULL).
+    let text = |p: *const c_char| unsafe { crate::loader::c_text(p) };
     if environment.is_null() {
         return;
     }
