@@ -104,12 +104,16 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     let (ra, rb) = (ca.remainder(), cb.remainder());
     let mut acc = [0.0f64; LANES];
     for (x, y) in ca.zip(cb) {
+        // Fixed-size chunks: LLVM then keeps accumulator pair `j, j + 1` in
+        // one register (on slices it shuffled lanes across registers).
+        let x: &[f64; LANES] = x.try_into().expect("chunks_exact gives LANES values");
+        let y: &[f64; LANES] = y.try_into().expect("chunks_exact gives LANES values");
         for j in 0..LANES {
             acc[j] += x[j] * y[j];
         }
     }
-    for (j, (x, y)) in ra.iter().zip(rb).enumerate() {
-        acc[j] += x * y;
+    for (slot, (x, y)) in acc.iter_mut().zip(ra.iter().zip(rb)) {
+        *slot += x * y;
     }
     let mut width = LANES;
     while width > 1 {
