@@ -2,6 +2,8 @@
 //! in degrees. It supplies the rudder actually applied to the ESO (ADRC's
 //! anti-windup) when the plant's rudder angle is not fed back.
 
+use crate::prepared::Prepared;
+
 /// Servo model parameters (defaults equal the plant's servo).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorModel {
@@ -11,6 +13,12 @@ pub struct ActuatorModel {
     pub rate_limit: f64,
     /// Saturation, deg.
     pub limit: f64,
+    /// The lag's `exp(-h / time_constant)` over one sample, of `[h, time_constant]`.
+    pub lag_decay: Prepared<2>,
+}
+
+fn lag_decay([h, time_constant]: [f64; 2]) -> f64 {
+    libm::exp(-h / time_constant)
 }
 
 impl Default for ActuatorModel {
@@ -19,17 +27,24 @@ impl Default for ActuatorModel {
             time_constant: 0.1,
             rate_limit: 30.0,
             limit: 25.0,
+            lag_decay: Prepared::default(),
         }
     }
 }
 
 impl ActuatorModel {
+    /// Compute the lag's decay for samples of period `h`.
+    pub fn prepare(&mut self, h: f64) {
+        self.lag_decay = Prepared::new([h, self.time_constant], lag_decay);
+    }
+
     /// The applied rudder after one sample of period `h` with `command` (deg).
     /// The lag is integrated exactly over the sample, then rate-limited.
     #[inline]
     pub fn advance(&self, applied: f64, command: f64, h: f64) -> f64 {
         let target = command.clamp(-self.limit, self.limit);
-        let lagged = target + (applied - target) * libm::exp(-h / self.time_constant);
+        let decay = self.lag_decay.get([h, self.time_constant], lag_decay);
+        let lagged = target + (applied - target) * decay;
         let max_change = self.rate_limit * h;
         applied + (lagged - applied).clamp(-max_change, max_change)
     }

@@ -45,13 +45,13 @@ impl AdrcParams {
         let wc = NLSEF_BANDWIDTH;
         AdrcParams {
             td_acceleration: 0.27,
-            nlsef: Nlsef {
-                k1: wc * wc * libm::pow(epsilon, 1.0 - alpha1) / b0,
-                k2: 2.0 * wc * libm::pow(epsilon, 1.0 - alpha2) / b0,
+            nlsef: Nlsef::new(
+                wc * wc * libm::pow(epsilon, 1.0 - alpha1) / b0,
+                2.0 * wc * libm::pow(epsilon, 1.0 - alpha2) / b0,
                 alpha1,
                 alpha2,
                 epsilon,
-            },
+            ),
             feed_forward: true,
         }
     }

@@ -26,6 +26,8 @@ pub struct CostWeights {
 pub struct CostWindow {
     /// e(j)^2 of ages 1..l (ring-ordered); `next` holds the oldest, age l.
     squares: Vec<f64>,
+    /// exp(-tau a) at index a (ages 0..l), for the direct sum.
+    age_decays: Vec<f64>,
     next: usize,
     sum: f64,
     decay: f64,
@@ -41,6 +43,9 @@ impl CostWindow {
         let length = length.max(1);
         CostWindow {
             squares: vec![0.0; length],
+            age_decays: (0..length)
+                .map(|age| libm::exp(-weights.tau * age as f64))
+                .collect(),
             next: 0,
             sum: 0.0,
             decay: libm::exp(-weights.tau),
@@ -63,7 +68,7 @@ impl CostWindow {
         // window fills) leaves it.
         let previous = self.last_square;
         self.squares[self.next] = previous;
-        self.next = (self.next + 1) % l;
+        self.next = if self.next + 1 == l { 0 } else { self.next + 1 };
         let leaving = self.squares[self.next];
         self.sum = self.decay * (self.sum + previous) - self.decay_window * leaving;
         self.last_square = error * error;
@@ -86,8 +91,12 @@ impl CostWindow {
         // Age a sits at slot next - a; the slot at `next` (age l) is outside.
         (1..l)
             .map(|age| {
-                let slot = (self.next + l - age) % l;
-                libm::exp(-self.weights.tau * age as f64) * self.squares[slot]
+                let slot = if age <= self.next {
+                    self.next - age
+                } else {
+                    self.next + l - age
+                };
+                self.age_decays[age] * self.squares[slot]
             })
             .sum()
     }

@@ -8,14 +8,27 @@
 //! beta = (3 w0, 3 w0^2, w0^3) (Gao 2003), the default (the
 //! nonlinear ESO is unusable with 0.05 deg sensor noise).
 
+use crate::prepared::Prepared;
 use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 
 /// fal(e, alpha, delta) (Eq. 19): |e|^alpha sign(e) outside |e| <= delta,
 /// linear e / delta^(1 - alpha) inside.
 #[inline]
 pub fn fal(e: f64, alpha: f64, delta: f64) -> f64 {
+    fal_prepared(e, alpha, delta, &Prepared::default())
+}
+
+/// The divisor `delta^(1 - alpha)` of fal's linear zone, of `[delta, alpha]`.
+pub fn linear_zone_divisor([delta, alpha]: [f64; 2]) -> f64 {
+    libm::pow(delta, 1.0 - alpha)
+}
+
+/// [`fal`] with its linear-zone divisor prepared for `[delta, alpha]`
+/// ([`linear_zone_divisor`]): the same bits without a `pow` per sample.
+#[inline]
+pub fn fal_prepared(e: f64, alpha: f64, delta: f64, divisor: &Prepared<2>) -> f64 {
     if e.abs() <= delta {
-        e / libm::pow(delta, 1.0 - alpha)
+        e / divisor.get([delta, alpha], linear_zone_divisor)
     } else {
         libm::pow(e.abs(), alpha) * e.signum()
     }

@@ -19,6 +19,7 @@ pub mod manoeuvre;
 pub mod nlsef;
 pub mod params;
 pub mod pid;
+pub mod prepared;
 pub mod rate_filter;
 #[cfg(test)]
 mod rng_for_tests;

@@ -177,5 +177,8 @@ impl ControllerParams {
         self.estimator.disturbance_per_hs = si.disturbance_per_hs.to_degrees();
         self.manoeuvre.error_band = si.manoeuvre_error_band.to_degrees();
         self.manoeuvre.rate_band = si.manoeuvre_rate_band.to_degrees();
+        self.laws.adrc.nlsef.prepare();
+        self.laws.actuator.prepare(self.laws.h);
+        self.switching.prepare(self.laws.h);
     }
 }

@@ -14,6 +14,7 @@
 //! old command and the difference decays (first order, `transfer_time`)
 //! onto the new law.
 
+use crate::prepared::Prepared;
 use fmi2::fmu_state::{Persist, StateError, StateReader, StateWriter};
 
 /// Strategy codes.
@@ -49,6 +50,12 @@ pub struct SwitchingParams {
     /// Largest difference between the command sent and the new law's at
     /// the moment of a switch, deg (waited for at most `transfer_time`).
     pub agreement: f64,
+    /// The offset's `exp(-h / transfer_time)` over one sample, of `[h, transfer_time]`.
+    pub offset_decay: Prepared<2>,
+}
+
+fn offset_decay([h, transfer_time]: [f64; 2]) -> f64 {
+    libm::exp(-h / transfer_time)
 }
 
 impl Default for SwitchingParams {
@@ -70,11 +77,17 @@ impl Default for SwitchingParams {
             dwell_time: 2.0,
             transfer_time: 1.0,
             agreement: 0.1,
+            offset_decay: Prepared::default(),
         }
     }
 }
 
 impl SwitchingParams {
+    /// Compute the offset's decay for samples of period `h`.
+    pub fn prepare(&mut self, h: f64) {
+        self.offset_decay = Prepared::new([h, self.transfer_time], offset_decay);
+    }
+
     pub fn preferred(&self, code: i32) -> i32 {
         self.schedule[code.clamp(0, 9) as usize]
     }
@@ -161,7 +174,7 @@ impl Supervisor {
             output,
         } = *seen;
         self.since_switch = (self.since_switch + h).min(f64::MAX / 2.0);
-        self.offset *= libm::exp(-h / p.transfer_time);
+        self.offset *= p.offset_decay.get([h, p.transfer_time], offset_decay);
         let biased = Self::biased_costs(p, &costs, preferred);
         let mut best = 0;
         for i in 1..3 {
