@@ -4,7 +4,8 @@
 
 Times ``run(experiment(Case("fused", strategy), seed))`` (3600 communication
 steps of 0.01 s, both FMUs loaded once, ``fmi2Reset`` between runs, as the
-campaign workers do) in one process pinned to one core, back to back:
+campaign workers do) in one process pinned to one core, in interleaved
+rounds of three runs of one seed each:
 
 1. the Python master (:class:`auvsim.cosim.ClosedLoop`, the reference);
 2. the compiled engine (:class:`auvsim.engine.EngineLoop`);
@@ -13,8 +14,10 @@ campaign workers do) in one process pinned to one core, back to back:
    that run's wall time over its FMUs' time.
 
 It prints the figures and the two targets: the engine's run within 1.5 x its
-FMUs' time, and at least 5 x the Python master's throughput. With
-``--breakdown`` a fourth pass splits the Python master's run into its FMI
+FMUs' time, and at least 5 x the Python master's throughput (the median of
+the rounds' Python/engine ratios: on a machine whose speed drifts, runs
+minutes apart are not comparable, runs of one round are). With
+``--breakdown`` a further pass splits the Python master's run into its FMI
 calls (through ctypes and FMPy) and its own overhead, with every call
 wrapped in a ``perf_counter`` accumulator (the timers' cost is measured and
 subtracted).
@@ -242,7 +245,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="\n".join(__doc__.splitlines()[2:]),
     )
-    parser.add_argument("--runs", type=int, default=20, help="runs per pass (default 20)")
+    parser.add_argument("--runs", type=int, default=20, help="rounds, one run of each master per round (default 20)")
     parser.add_argument("--warmup", type=int, default=2, help="untimed runs first (default 2)")
     parser.add_argument(
         "--strategy",
@@ -269,25 +272,39 @@ def main(argv: Sequence[str] | None = None) -> int:
     seeds = list(range(1, args.runs + 1))
     warmup = range(1000, 1000 + args.warmup)
 
-    with ClosedLoop(plant, controller) as loop:
+    # Interleaved rounds (Python master, engine, engine timing its calls, for
+    # one seed each): a machine whose speed drifts during the benchmark slows
+    # both masters alike instead of one pass, and the speed-up is the median
+    # of the rounds' own ratios.
+    python_walls: list[float] = []
+    engine_walls: list[float] = []
+    measured_walls: list[float] = []
+    measured: list[dict[str, float]] = []
+    measured_calls: list[dict[str, int]] = []
+    with ClosedLoop(plant, controller) as loop, EngineLoop(plant, controller) as engine:
         time_runs(loop, args.strategy, warmup)
-        python_walls, _, _ = time_runs(loop, args.strategy, seeds)
-    with EngineLoop(plant, controller) as engine:
         time_runs(engine, args.strategy, warmup)
-        engine_walls, _, _ = time_runs(engine, args.strategy, seeds)
-        engine.measure = True
-        measured_walls, measured, measured_calls = time_runs(engine, args.strategy, seeds)
+        for seed in seeds:
+            python_walls += time_runs(loop, args.strategy, [seed])[0]
+            engine.measure = False
+            engine_walls += time_runs(engine, args.strategy, [seed])[0]
+            engine.measure = True
+            walls, seconds, calls_made = time_runs(engine, args.strategy, [seed])
+            measured_walls += walls
+            measured += seconds
+            measured_calls += calls_made
     python, engine_wall = summarise(python_walls), summarise(engine_walls)
     # The engine's cost in each measured run: its wall time over its FMUs' time.
     overheads = [wall / run["fmu"] for wall, run in zip(measured_walls, measured)]
     overhead = statistics.median(overheads)
     fmu_ms = statistics.median(run["fmu"] for run in measured) * 1e3
-    speed_up = python["median_s"] / engine_wall["median_s"]
+    round_ratios = [p / e for p, e in zip(python_walls, engine_walls)]
+    speed_up = statistics.median(round_ratios)
 
     core = f"core {cpu}" if cpu is not None else "unpinned"
     print(
         f"Fused 36 s scenario ({steps} steps of {exp.step_size} s), strategy {args.strategy}, "
-        f"{args.runs} runs per pass, one process on {core}, FMUs: {plant.name}, {controller.name}"
+        f"{args.runs} interleaved rounds, one process on {core}, FMUs: {plant.name}, {controller.name}"
     )
     print(f"{'master':<32} {'median ms':>10} {'min ms':>8} {'max ms':>8} {'runs/s':>8}")
     for name, w in (("Python master (reference)", python), ("engine", engine_wall)):
@@ -302,8 +319,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"the run costs {overhead:.2f} x its FMUs' time (target <= {MAX_ENGINE_OVERHEAD}: "
         f"{'met' if overhead <= MAX_ENGINE_OVERHEAD else 'NOT met'})"
     )
+    quartiles = statistics.quantiles(round_ratios, n=4) if len(round_ratios) > 1 else [speed_up] * 3
     print(
-        f"engine throughput: {speed_up:.1f} x the Python master's (target >= {MIN_SPEED_UP}: "
+        f"engine throughput: {speed_up:.1f} x the Python master's, median of the rounds' ratios "
+        f"(quartiles {quartiles[0]:.1f}-{quartiles[2]:.1f}; ratio of the medians "
+        f"{python['median_s'] / engine_wall['median_s']:.1f}) (target >= {MIN_SPEED_UP}: "
         f"{'met' if speed_up >= MIN_SPEED_UP else 'NOT met'})"
     )
     figures: dict[str, Any] = {
@@ -318,6 +338,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "engine_fmi_calls": calls,
         "engine_over_fmu_time": overhead,
         "speed_up": speed_up,
+        "speed_up_per_round": round_ratios,
     }
     if args.breakdown:
         figures["python_breakdown"] = python_breakdown(
