@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -74,6 +74,28 @@ def test_a_converting_connection_map_is_bit_identical(fmu_pair: tuple[Path, Path
     path.write_text(json.dumps(cmap))
     case = campaign.fused_cases()[0]
     compare(fmu_pair, [("converting map", campaign.experiment(case, 2))], connection_map=path)
+
+
+def test_a_record_interval_thins_both_masters_alike(fmu_pair: tuple[Path, Path]) -> None:
+    """Every 0.1 s of a fused run: the same rows on both masters, and the
+    rows of the full-rate run (the FMUs exchange at every step either way)."""
+    full = campaign.experiment(campaign.fused_cases()[-1], 4)
+    thinned = replace(full, record_interval=0.1)
+    with ClosedLoop(*fmu_pair) as python, EngineLoop(*fmu_pair) as engine:
+        every = engine.run(full)
+        python_rows, engine_rows = python.run(thinned), engine.run(thinned)
+    assert_bit_identical(python_rows, engine_rows, "record_interval 0.1 s")
+    assert len(engine_rows.time) == full.n_steps() // 10 + 1
+    assert engine_rows.time[-1] == every.time[-1]
+    for name in every.names:
+        assert np.array_equal(engine_rows[name], every[name][::10]), name
+
+
+@pytest.mark.parametrize("interval", [0.015, 0.0, 0.35])
+def test_a_record_interval_that_does_not_fit_is_refused_by_name(interval: float) -> None:
+    experiment = replace(campaign.experiment(campaign.fused_cases()[0], 1), record_interval=interval)
+    with pytest.raises(ValueError, match="record_interval"):
+        experiment.record_stride()
 
 
 def test_the_engine_measures_the_fmus_time_and_counts_calls(fmu_pair: tuple[Path, Path]) -> None:

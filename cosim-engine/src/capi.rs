@@ -13,7 +13,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 /// Version of [`RunArgs`], [`RunOutcome`] and the JSON formats; bump on any change.
-pub const ABI_VERSION: u32 = 1;
+pub const ABI_VERSION: u32 = 2;
 
 /// [`cosim_engine_run`]: the run completed.
 pub const RUN_COMPLETED: c_int = 0;
@@ -83,8 +83,9 @@ impl Engine {
 }
 
 /// The arguments of one run. Series hold `steps + 1` values; `records[i]`
-/// points to `(steps + 1) x len(layout[i])` values of block `i` (f64 for
-/// the Real blocks, `int` for the others), or is NULL when that is zero.
+/// points to `(steps / record_stride + 1) x len(layout[i])` values of block
+/// `i` (f64 for the Real blocks, `int` for the others), or is NULL when that
+/// is zero.
 #[repr(C)]
 pub struct RunArgs {
     /// JSON: `[["plant" | "controller", [[name, value], ...]], ...]`, set in order.
@@ -93,6 +94,9 @@ pub struct RunArgs {
     pub stop_time: f64,
     pub step_size: f64,
     pub steps: usize,
+    /// Record every `record_stride`-th communication point (1: all); it
+    /// divides `steps`.
+    pub record_stride: usize,
     pub reference: *const f64,
     pub sea_state: *const i32,
     pub controller_sea_state: *const i32,
@@ -307,11 +311,21 @@ unsafe fn run(engine: &mut Engine, args: &RunArgs) -> (c_int, RunOutcome) {
     ) else {
         return invalid(engine, "a per-step series is NULL".into());
     };
+    if args.record_stride == 0 || !args.steps.is_multiple_of(args.record_stride) {
+        return invalid(
+            engine,
+            format!(
+                "record_stride {} does not divide the {} steps",
+                args.record_stride, args.steps
+            ),
+        );
+    }
+    let recorded_rows = args.steps / args.record_stride + 1;
     let widths: Vec<usize> = engine
         .master
         .layout()
         .iter()
-        .map(|names| names.len() * rows)
+        .map(|names| names.len() * recorded_rows)
         .collect();
     for (i, &width) in widths.iter().enumerate() {
         if width > 0 && args.records[i].is_null() {
@@ -330,6 +344,7 @@ unsafe fn run(engine: &mut Engine, args: &RunArgs) -> (c_int, RunOutcome) {
         stop_time: args.stop_time,
         step_size: args.step_size,
         steps: args.steps,
+        record_stride: args.record_stride,
         reference,
         sea_state,
         controller_sea_state,

@@ -19,7 +19,8 @@
 //! 3. read the controller outputs;
 //! 4. set the plant's rudder input (converted to the vendor's units) and its
 //!    sea state under the same rule;
-//! 5. record row `k` of every block;
+//! 5. record row `k / record_stride` of every block when `record_stride`
+//!    divides `k`;
 //! 6. if `k < n`: `fmi2DoStep(t_k, h, fmi2True)` of the controller, then of
 //!    the plant.
 //!
@@ -140,6 +141,9 @@ pub struct Run<'a> {
     pub step_size: f64,
     /// `n`: the run makes `n` steps and `n + 1` exchanges.
     pub steps: usize,
+    /// Record the exchange of step `k` when `record_stride` divides `k`
+    /// (1: every one); it divides `steps`, so the last one is recorded.
+    pub record_stride: usize,
     pub reference: &'a [f64],
     pub sea_state: &'a [i32],
     pub controller_sea_state: &'a [i32],
@@ -406,6 +410,13 @@ impl Master {
             status: -1,
             message,
         };
+        if run.record_stride == 0 || !run.steps.is_multiple_of(run.record_stride) {
+            return Err(invalid(format!(
+                "record_stride {} does not divide the {} steps",
+                run.record_stride, run.steps
+            )));
+        }
+        let recorded_rows = run.steps / run.record_stride + 1;
         for (name, len) in [
             ("reference", run.reference.len()),
             ("sea_state", run.sea_state.len()),
@@ -429,7 +440,7 @@ impl Master {
                     .zip(records.integer.iter().map(|r| r.len())),
             );
         for (&block, len) in lens {
-            let wanted = rows * layout[block].len();
+            let wanted = recorded_rows * layout[block].len();
             if len != wanted {
                 return Err(invalid(format!(
                     "the {} record has {len} values, not {wanted}",
@@ -537,7 +548,9 @@ impl Master {
             ) {
                 return Err(self.failure(phase, k, t, function, status));
             }
-            self.record(k, records);
+            if k.is_multiple_of(run.record_stride) {
+                self.record(k / run.record_stride, records);
+            }
             if k < n {
                 if let Some(progress) = self.progress {
                     // SAFETY: the C API's caller owns this f64 for the run.

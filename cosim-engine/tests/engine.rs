@@ -1,7 +1,9 @@
 //! The engine on the built FMUs: a closed loop of the project's plant and
 //! controller, and every way a run can fail (with the faulty test plant).
 
-use cosim_engine::master::{Master, ParameterGroup, Phase, Records, Roles, Run, Target, Value};
+use cosim_engine::master::{
+    Master, ParameterGroup, Phase, Records, Roles, Run, Target, Value, BLOCKS,
+};
 use cosim_engine::Fmu;
 use fmi2::Model;
 use fmi2_testkit::binary::cdylib_path;
@@ -67,11 +69,23 @@ fn run(
     steps: usize,
     parameters: &[ParameterGroup],
 ) -> Result<Vec<Vec<f64>>, cosim_engine::RunFailure> {
+    run_recording(master, steps, 1, parameters)
+}
+
+/// [`run`] recording every `stride`-th exchange (records sized for
+/// `steps / stride + 1` rows).
+fn run_recording(
+    master: &mut Master,
+    steps: usize,
+    stride: usize,
+    parameters: &[ParameterGroup],
+) -> Result<Vec<Vec<f64>>, cosim_engine::RunFailure> {
     let rows = steps + 1;
+    let recorded_rows = steps / stride.max(1) + 1;
     let layout: Vec<usize> = master
         .layout()
         .iter()
-        .map(|names| names.len() * rows)
+        .map(|names| names.len() * recorded_rows)
         .collect();
     let mut real: Vec<Vec<f64>> = [0, 2, 5, 7].iter().map(|&i| vec![0.0; layout[i]]).collect();
     let mut int: Vec<Vec<i32>> = [1, 3, 4, 6, 8, 9]
@@ -85,6 +99,7 @@ fn run(
         stop_time: steps as f64 * 0.01,
         step_size: 0.01,
         steps,
+        record_stride: stride,
         reference: &reference,
         sea_state: &sea,
         controller_sea_state: &sea,
@@ -129,6 +144,36 @@ fn the_project_pair_runs_and_turns_toward_the_reference() {
     // A second run starts with fmi2Reset and gives the same samples.
     let again = run(&mut m, 3000, &[]).unwrap();
     assert_eq!(records, again);
+}
+
+#[test]
+fn a_record_stride_keeps_every_strideth_exchange_and_must_divide_the_steps() {
+    let root = tempdir("stride");
+    let plant_xml = checked_in("AuvHeadingPlant");
+    let mut m = master(&root, ("AuvHeadingPlant", &plant_xml, "fmu_plant"));
+    let every = run(&mut m, 600, &[]).unwrap();
+    let thinned = run_recording(&mut m, 600, 10, &[]).unwrap();
+    for (block, (all, kept)) in [0usize, 2, 5, 7].iter().zip(every.iter().zip(&thinned)) {
+        let width = m.layout()[*block].len();
+        let expected: Vec<f64> = all
+            .chunks(width.max(1))
+            .step_by(10)
+            .flatten()
+            .copied()
+            .collect();
+        assert_eq!(kept.len(), 61 * width, "{}", BLOCKS[*block]);
+        if width > 0 {
+            assert_eq!(kept, &expected, "{}", BLOCKS[*block]);
+        }
+    }
+    for stride in [0, 7] {
+        let failure = run_recording(&mut m, 600, stride, &[]).unwrap_err();
+        assert!(
+            failure.message.contains("record_stride"),
+            "{}",
+            failure.message
+        );
+    }
 }
 
 #[test]

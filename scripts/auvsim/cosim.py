@@ -28,7 +28,8 @@ accumulated ``t += h`` drift), ``k = 0 .. N``:
    (the Integer ``sea_state`` inputs of both FMUs are set at the
    initialization exchange and then only when the schedule changes: an
    input keeps its value until it is set again);
-5. record sample ``k`` (the values exchanged at ``t_k``);
+5. record sample ``k`` (the values exchanged at ``t_k``; with a record
+   interval of ``m`` steps, only when ``m`` divides ``k``);
 6. if ``k < N``: ``fmi2DoStep(t_k, h)`` on the controller, then on the plant.
 
 This is Gauss-Seidel at the communication points (the controller sees the
@@ -171,6 +172,11 @@ class Experiment:
             plant declares them (e.g. "switch the sensor noise off" for a
             plant that may have no noise model); set before
             ``plant_parameters``, which win on a clash.
+        record_interval: seconds between recorded samples (a whole multiple
+            of ``step_size`` that divides the span), from ``start_time`` to
+            ``stop_time`` inclusive; None: every communication point.  The
+            FMUs still exchange values at every step: only the result is
+            thinner (a long sweep keeps a tenth of the memory at 0.1 s).
 
     With a swapped plant, names that its connection map lists under
     ``parameters`` are renamed and converted (``initial_heading`` stays in
@@ -187,6 +193,7 @@ class Experiment:
     controller_knows_sea_state: bool = True
     controller_sea_state: SeaStateSchedule | None = None
     plant_parameters_if_declared: Mapping[str, Value] = field(default_factory=dict)
+    record_interval: float | None = None
 
     def n_steps(self) -> int:
         """Number of communication steps ``N`` (raises if not an integer multiple)."""
@@ -204,6 +211,25 @@ class Experiment:
         """The communication points ``start + k h``, ``k = 0 .. N``."""
         return self.start_time + np.arange(self.n_steps() + 1, dtype=np.float64) * self.step_size
 
+    def record_stride(self) -> int:
+        """Communication steps between recorded samples (1: every point;
+        raises if :attr:`record_interval` does not fit the steps and the span)."""
+        n = self.n_steps()
+        interval = self.record_interval
+        if interval is None:
+            return 1
+        if not interval > 0.0:
+            raise ValueError(f"record_interval must be positive, got {interval}")
+        stride = int(round(interval / self.step_size))
+        if stride < 1 or abs(stride * self.step_size - interval) > 1e-9 * max(1.0, interval):
+            raise ValueError(f"record_interval {interval} s is not a whole multiple of the step {self.step_size} s")
+        if n % stride:
+            raise ValueError(
+                f"record_interval {interval} s does not divide the span {self.stop_time - self.start_time} s "
+                f"({n} steps of {self.step_size} s): the last point would not be recorded"
+            )
+        return stride
+
 
 @dataclass
 class CoSimResult:
@@ -215,7 +241,9 @@ class CoSimResult:
     a swapped plant the ``plant.<variable>`` columns are the vendor's, in its
     units, and every mapped role is added as ``plant.<role>`` in canonical
     units (a vendor column whose name clashes with a role moves to
-    ``plant.raw.<variable>``).
+    ``plant.raw.<variable>``).  ``time`` holds the recorded points: every
+    communication point, or every ``record_interval`` of the experiment;
+    ``step_size`` is the communication step either way.
     """
 
     time: np.ndarray
@@ -267,10 +295,23 @@ class RunSeries:
     reference: np.ndarray
     sea_state: np.ndarray
     controller_sea_state: np.ndarray
+    #: Communication steps between recorded samples.
+    record_stride: int = 1
+
+    @property
+    def records(self) -> int:
+        """Recorded samples: every ``record_stride``-th point, the first and the last included."""
+        return self.steps // self.record_stride + 1
+
+    @property
+    def recorded_times(self) -> np.ndarray:
+        return self.times[:: self.record_stride]
 
 
 def run_series(experiment: Experiment) -> RunSeries:
-    """The communication points and the reference and sea-state codes at each."""
+    """The communication points, the reference and sea-state codes at each,
+    and the stride of the recorded samples."""
+    stride = experiment.record_stride()
     times = experiment.times()
     sea_state = sea_state_series(experiment.sea_state, times)
     if not experiment.controller_knows_sea_state:
@@ -280,7 +321,12 @@ def run_series(experiment: Experiment) -> RunSeries:
     else:
         controller_sea_state = sea_state
     return RunSeries(
-        experiment.n_steps(), times, reference_series(experiment.reference, times), sea_state, controller_sea_state
+        experiment.n_steps(),
+        times,
+        reference_series(experiment.reference, times),
+        sea_state,
+        controller_sea_state,
+        stride,
     )
 
 
@@ -428,10 +474,10 @@ class ClosedLoop:
         series = run_series(experiment)
         n, h, t0 = series.steps, experiment.step_size, experiment.start_time
         reference, sea_state, controller_sea_state = series.reference, series.sea_state, series.controller_sea_state
-        records = [np.empty((n + 1, b.size), dtype=b.dtype) for _, b in self._recorded]
+        records = [np.empty((series.records, b.size), dtype=b.dtype) for _, b in self._recorded]
         try:
             self._initialize(experiment, reference[0], int(sea_state[0]), int(controller_sea_state[0]))
-            self._loop(n, t0, h, reference, sea_state, controller_sea_state, records)
+            self._loop(n, t0, h, reference, sea_state, controller_sea_state, records, series.record_stride)
         finally:
             for slave in (self.controller, self.plant):
                 if slave.is_initialized:
@@ -440,7 +486,7 @@ class ClosedLoop:
                     except FMICallException:
                         pass
         blocks = [(prefix, b.type_name, b.names, data) for (prefix, b), data in zip(self._recorded, records)]
-        return assemble_result(blocks, series.times, h, self.connection_map)
+        return assemble_result(blocks, series.recorded_times, h, self.connection_map)
 
     def _initialize(
         self, experiment: Experiment, reference0: float, sea_state0: int, controller_sea_state0: int
@@ -522,8 +568,10 @@ class ClosedLoop:
         sea_state: np.ndarray,
         controller_sea_state: np.ndarray,
         records: list[np.ndarray],
+        stride: int,
     ) -> None:
-        """The stepping loop (steps 1-6); everything it touches is resolved beforehand."""
+        """The stepping loop (steps 1-6; sample ``k`` recorded when ``stride``
+        divides ``k``); everything it touches is resolved beforehand."""
         exchange = self._exchange
         recorded = [(rec, b.array) for rec, (_, b) in zip(records, self._recorded) if b.size]
         p_step, c_step = self.plant.step_function(h), self.controller.step_function(h)
@@ -533,8 +581,10 @@ class ClosedLoop:
         try:
             for k in range(n + 1):
                 exchange(reference[k], sea_state[k], controller_sea_state[k])
-                for rec, values in recorded:
-                    rec[k] = values
+                if k % stride == 0:
+                    row = k // stride
+                    for rec, values in recorded:
+                        rec[row] = values
                 if k < n:
                     t = t0 + k * h
                     self._phase = c_phase

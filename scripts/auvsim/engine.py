@@ -44,7 +44,7 @@ if TYPE_CHECKING:
     from .cosim import ClosedLoop
 
 #: ``cosim_engine_abi_version()`` this module was written against.
-ABI_VERSION = 1
+ABI_VERSION = 2
 _RUN_COMPLETED, _RUN_FAILED, _RUN_INVALID_ARGUMENTS = 0, 1, -1
 
 #: The engine's recorded blocks (``master::BLOCKS``), in record order, with
@@ -79,6 +79,7 @@ class _RunArgs(ctypes.Structure):
         ("stop_time", ctypes.c_double),
         ("step_size", ctypes.c_double),
         ("steps", ctypes.c_size_t),
+        ("record_stride", ctypes.c_size_t),
         ("reference", ctypes.c_void_p),
         ("sea_state", ctypes.c_void_p),
         ("controller_sea_state", ctypes.c_void_p),
@@ -266,13 +267,14 @@ class EngineLoop:
         parameters = json.dumps(
             [[target, [[name, _json_value(value)] for name, value in values.items()]] for target, values in groups]
         )
-        records = [np.empty((n + 1, len(names)), dtype=dtype) for _, _, dtype, names in self._layout]
+        records = [np.empty((series.records, len(names)), dtype=dtype) for _, _, dtype, names in self._layout]
         args = _RunArgs()
         args.parameters_json = parameters.encode()
         args.start_time = experiment.start_time
         args.stop_time = experiment.stop_time
         args.step_size = experiment.step_size
         args.steps = n
+        args.record_stride = series.record_stride
         reference = np.ascontiguousarray(series.reference, dtype=np.float64)
         sea_state = np.ascontiguousarray(series.sea_state, dtype=np.int32)
         controller_sea_state = np.ascontiguousarray(series.controller_sea_state, dtype=np.int32)
@@ -295,7 +297,7 @@ class EngineLoop:
         blocks = [
             (prefix, type_name, names, data) for (prefix, type_name, _, names), data in zip(self._layout, records)
         ]
-        return assemble_result(blocks, series.times, experiment.step_size, self.connection_map)
+        return assemble_result(blocks, series.recorded_times, experiment.step_size, self.connection_map)
 
     def close(self) -> None:
         """Free both instances, unload the FMUs, delete the extractions."""
