@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,7 +25,7 @@ from auvsim.connection_map import load_connection_map
 from auvsim.cosim import ClosedLoop, CoSimResult, CoSimulationError, Experiment
 from auvsim.engine import EngineLoop, EngineUnavailable, engine_library
 from auvsim.paths import ENGINE_BUILD_COMMAND, repo_root
-from auvsim.runners import DaskCluster, Job, ProcessPool, RunFailure, run_campaign
+from auvsim.runners import CampaignResult, DaskCluster, Job, ProcessPool, RunFailure, run_campaign
 
 PLANT_SWAP = repo_root() / "interop" / "plant_swap"
 
@@ -157,14 +158,60 @@ def test_a_crash_without_containment_stops_the_campaign(faulty_fmu: Path, contro
         run_campaign(jobs, faulty_fmu, controller_fmu, ProcessPool(1), contain_failures=False, progress=False)
 
 
+def assert_the_crash_is_explained(result: CampaignResult) -> None:
+    """Only the run that crashed its worker failed that way, with the time the
+    engine reached and the FMU's last line before the abort (as on the pool)."""
+    failures = {o.value.case.fault: o.value for o in result.outcomes if o.failed}
+    crash = failures[3]
+    assert isinstance(crash, RunFailure) and crash.seed == 1
+    assert "WorkerCrash" in crash.error
+    assert crash.time == pytest.approx(1.5, abs=0.011), crash
+    assert "aborting the process" in crash.error, crash.error
+    for outcome in result.outcomes:
+        if not outcome.failed:
+            assert math.isfinite(outcome.value)
+
+
 def test_dask_contains_a_crashed_worker(faulty_fmu: Path, controller_fmu: Path) -> None:
-    jobs = [Job(build_fault, keep_final_heading, case, seed) for seed, case in enumerate(FAULT_CASES[:3])]
+    jobs = [Job(build_fault, keep_final_heading, case, seed) for seed, case in enumerate(FAULT_CASES)]
     result = run_campaign(
         jobs, faulty_fmu, controller_fmu, DaskCluster(2, batch=1), contain_failures=True, progress=False
     )
-    failed = {o.value.case.fault: o.value.error for o in result.outcomes if o.failed}
-    assert sorted(failed) == [1, 3], failed
-    assert "WorkerCrash" in failed[3]
+    assert len(result.outcomes) == len(jobs)
+    failures = {o.value.case.fault: o.value for o in result.outcomes if o.failed}
+    # The runs queued on the worker that died are run again, not counted as failures.
+    assert sorted(failures) == [1, 2, 3], failures
+    assert_the_crash_is_explained(result)
+    assert failures[1].time == pytest.approx(2.0)
+
+
+def test_a_dask_batch_that_crashes_is_run_again_one_run_per_task(faulty_fmu: Path, controller_fmu: Path) -> None:
+    jobs = [Job(build_fault, keep_final_heading, case, seed) for seed, case in enumerate(FAULT_CASES[:2])]
+    result = run_campaign(
+        jobs, faulty_fmu, controller_fmu, DaskCluster(1, batch=2), contain_failures=True, progress=False
+    )
+    assert [o.failed for o in result.outcomes] == [False, True]
+    assert_the_crash_is_explained(result)
+
+
+def test_an_existing_dask_cluster_on_this_file_system_explains_a_crash(
+    tmp_path: Path, faulty_fmu: Path, controller_fmu: Path
+) -> None:
+    import dask
+    from distributed import LocalCluster
+
+    # An existing cluster gets the FMUs as bytes: the faulty plant as a .fmu file.
+    # Two workers: the bytes scattered to them outlive the one the crash kills.
+    fmu = Path(shutil.make_archive(str(tmp_path / "FaultyPlant"), "zip", faulty_fmu)).rename(
+        tmp_path / "FaultyPlant.fmu"
+    )
+    jobs = [Job(build_fault, keep_final_heading, case, seed) for seed, case in enumerate(FAULT_CASES[:2])]
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+            backend = DaskCluster(scheduler=cluster.scheduler_address, batch=1)
+            result = run_campaign(jobs, fmu, controller_fmu, backend, contain_failures=True, progress=False)
+    assert [o.failed for o in result.outcomes] == [False, True]
+    assert_the_crash_is_explained(result)
 
 
 def test_a_pythonfmu_plant_is_refused_and_the_python_master_runs_it(nomoto_fmu: Path, controller_fmu: Path) -> None:

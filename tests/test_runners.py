@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 from pathlib import Path
 
 import pytest
@@ -16,7 +17,9 @@ from auvsim import strategies
 from auvsim.campaign import Case, experiment
 from auvsim.cosim import CoSimResult, CoSimulationError, Experiment
 from auvsim.runners import DaskCluster, Job, ProcessPool, RunFailure, run_campaign, run_jobs
-from auvsim.runners.dask_cluster import package_zip
+from auvsim.runners import status
+from auvsim.runners.dask_cluster import package_zip, task_failure
+from auvsim.runners.status import StatusDirectory
 
 CASES = [Case("ss3", "PID"), Case("ss4", "FOADRC"), Case("fused", "fusion")]
 SEEDS = (1, 2)
@@ -78,6 +81,25 @@ def test_builders_and_keepers_are_picklable_partials(fmu_pair: tuple[Path, Path]
         [Case("ss1", "ADRC")], [3], build, final_heading, *fmu_pair, progress=False, backend=ProcessPool(1)
     )
     assert records[0][:3] == ("ss1", "ADRC", 3)
+
+
+def test_a_crash_on_a_remote_dask_worker_says_why_time_and_log_are_missing(tmp_path: Path) -> None:
+    job = Job(short, final_heading, CASES[0], 1)
+    status_dir = StatusDirectory(tmp_path)
+    failure = task_failure(job, RuntimeError("worker died"), True, status_dir, "0:7", visible=False)
+    assert failure.case == CASES[0] and failure.seed == 1 and failure.time is None
+    assert "WorkerCrash" in failure.error and "unavailable: the worker is remote" in failure.error, failure.error
+    # A worker that sees the directory noted the run: its time and log lines are read back.
+    status.attach(str(tmp_path))
+    try:
+        page = status.begin("0:7")
+        assert page is not None
+        page.value = 1.25
+        (tmp_path / f"{os.getpid()}.log").write_text("[fmi2Error] plant: the last line\n")
+    finally:
+        status.attach(None)
+    failure = task_failure(job, RuntimeError("worker died"), True, status_dir, "0:7", visible=False)
+    assert failure.time == 1.25 and failure.error.endswith("log: [fmi2Error] plant: the last line"), failure.error
 
 
 def test_the_package_sent_to_remote_workers_holds_every_module() -> None:

@@ -2,94 +2,47 @@
 
 A run that kills its worker process (a crashing FMU) breaks the whole pool.
 With ``contain_failures`` the campaign goes on: every worker notes which job
-it runs in a small status file, and the engine writes the communication
-time it reached into a shared page beside it, so after a break the jobs that
-were running are run again one at a time in a pool of their own; one that
-kills its worker again is reported as a :class:`~.worker.RunFailure` with
-its case, seed and the time it reached, and the other jobs continue in a
-fresh pool. Without ``contain_failures`` a dead worker stops the campaign
-with an error.
+it runs in the campaign's status directory (:mod:`.status`: the job, the
+time the engine reached and the FMUs' log lines, in files that outlive the
+process), so after a break the jobs that were running are run again one at
+a time in a pool of their own; one that kills its worker again is reported
+as a :class:`~.worker.RunFailure` with its case, seed, the time it reached
+and its last log lines, and the other jobs continue in a fresh pool.
+Without ``contain_failures`` a dead worker stops the campaign with an error.
 """
 
 from __future__ import annotations
 
-import ctypes
-import mmap
 import multiprocessing
 import multiprocessing.util
 import os
-import shutil
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from pathlib import Path
 
-from ..engine import LOG_DIR_ENV
-from .worker import LOCAL_CACHE, CampaignResult, Job, Outcome, RunFailure, execute
+from . import status
+from .status import StatusDirectory
+from .worker import LOCAL_CACHE, CampaignResult, Job, Outcome, execute
 
 #: Most jobs handed to a worker at once.
 MAX_CHUNK: int = 8
 
-#: The directory of this worker process's status files (set by the initializer).
-_STATUS_DIR: Path | None = None
-
 
 def _start_worker(status_dir: str) -> None:
-    global _STATUS_DIR
-    _STATUS_DIR = Path(status_dir)
-    os.environ[LOG_DIR_ENV] = status_dir
+    status.attach(status_dir)
     # multiprocessing's children leave without running atexit: free the FMU
     # instances and delete their extraction directories on the way out.
     multiprocessing.util.Finalize(None, LOCAL_CACHE.close, exitpriority=10)
 
 
-class _Progress:
-    """This worker's shared page: the engine writes the communication time into it."""
-
-    def __init__(self, path: Path) -> None:
-        with open(path, "wb") as f:
-            f.write(b"\0" * 8)
-        self._file = open(path, "r+b")  # noqa: SIM115 - lives as long as the worker
-        self._map = mmap.mmap(self._file.fileno(), 8)
-        self.value = ctypes.c_double.from_buffer(self._map)
-
-
-_PROGRESS: _Progress | None = None
-
-
 def _execute_chunk(chunk: list[tuple[int, Job, str, str, bool, str]]) -> list[tuple[int, Outcome]]:
-    global _PROGRESS
     out = []
-    status_dir = _STATUS_DIR
     for index, job, plant_fmu, controller_fmu, contain_failures, master in chunk:
-        if status_dir is not None and contain_failures:
-            if _PROGRESS is None:
-                _PROGRESS = _Progress(status_dir / f"{os.getpid()}.time")
-            _PROGRESS.value.value = float("nan")
-            (status_dir / f"{os.getpid()}.job").write_text(str(index))
-        progress = _PROGRESS.value if _PROGRESS is not None else None
+        progress = status.begin(str(index)) if contain_failures else None
         out.append((index, execute(job, plant_fmu, controller_fmu, contain_failures, master, progress)))
     return out
-
-
-def _crash_description(status_dir: Path, index: int, job: Job) -> RunFailure:
-    """The failure of a job that killed its worker, with the time it reached."""
-    reached = None
-    for path in status_dir.glob("*.job"):
-        if path.read_text() == str(index):
-            raw = (path.with_suffix(".time")).read_bytes() if path.with_suffix(".time").is_file() else b""
-            if len(raw) == 8:
-                value = ctypes.c_double.from_buffer_copy(raw).value
-                reached = None if value != value else value  # NaN: before the first step
-    where = f" at t = {reached} s" if reached is not None else " before the first step"
-    log = [line for path in sorted(status_dir.glob("*.log")) for line in path.read_text().splitlines()]
-    shown = f"; log: {' | '.join(log[-20:])}" if log else "; the FMUs logged nothing"
-    return RunFailure(
-        job.case, job.seed, f"WorkerCrash: the worker process died{where} (an FMU crashed it){shown}", reached
-    )
 
 
 @dataclass(frozen=True)
@@ -128,7 +81,7 @@ class ProcessPool:
             if bar is not None:
                 bar.update(1)
 
-        status_dir = Path(tempfile.mkdtemp(prefix="auvsim-pool-"))
+        status_dir = StatusDirectory.create("auvsim-pool-")
         start = time.perf_counter()
         try:
             pending = list(range(len(jobs)))
@@ -140,25 +93,24 @@ class ProcessPool:
                 if not broken:
                     break
                 # Which jobs were running when the pool broke: run each alone.
-                suspects = [i for i in pending if any(p.read_text() == str(i) for p in status_dir.glob("*.job"))]
+                running = status_dir.tokens()
+                suspects = [i for i in pending if str(i) in running]
                 if not contain_failures or not suspects:
                     raise RuntimeError(
                         f"a worker process died while running the campaign ({len(pending)} runs not done); "
                         "run with contain_failures to report the run that killed it and go on"
                     )
-                for path in status_dir.glob("*"):
-                    path.unlink()
+                status_dir.clear()
                 for index in suspects:
                     if self._run_pool(jobs, [index], 1, 1, status_dir, plant_fmu, controller_fmu, True, master, done):
-                        failure = _crash_description(status_dir, index, jobs[index])
+                        failure = status_dir.crash_failure(str(index), jobs[index])
                         if not contain_failures:
                             raise RuntimeError(failure.error)
                         done(index, Outcome(failure, 0.0, 0.0, -1, 0))
-                    for path in status_dir.glob("*"):
-                        path.unlink()
+                    status_dir.clear()
                 pending = [i for i in pending if i not in outcomes]
         finally:
-            shutil.rmtree(status_dir, ignore_errors=True)
+            status_dir.remove()
             if bar is not None:
                 bar.close()
         ordered = [outcomes[i] for i in range(len(jobs))]
@@ -172,7 +124,7 @@ class ProcessPool:
         indices: list[int],
         workers: int,
         chunk: int,
-        status_dir: Path,
+        status_dir: StatusDirectory,
         plant_fmu: str,
         controller_fmu: str,
         contain_failures: bool,
@@ -189,7 +141,7 @@ class ProcessPool:
             for k in range(0, len(indices), chunk)
         ]
         with ProcessPoolExecutor(
-            min(workers, len(chunks)), mp_context=context, initializer=_start_worker, initargs=(str(status_dir),)
+            min(workers, len(chunks)), mp_context=context, initializer=_start_worker, initargs=(str(status_dir.path),)
         ) as pool:
             futures = {pool.submit(_execute_chunk, c) for c in chunks}
             broken = False
