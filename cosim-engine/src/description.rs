@@ -1,6 +1,7 @@
 //! The parts of an FMI 2.0 `modelDescription.xml` the engine needs: the
 //! model identifier, the GUID, the generating tool, and every scalar
-//! variable's name, value reference, type and causality, in document order.
+//! variable's name, value reference, type, causality and declared unit, in
+//! document order.
 
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
@@ -36,6 +37,9 @@ pub struct ScalarVariable {
     pub value_reference: u32,
     pub causality: String,
     pub var_type: VarType,
+    /// The `unit` of a Real variable, else that of its `declaredType` (as
+    /// fmpy reads it: the variable's own attribute, even empty, comes first).
+    pub unit: Option<String>,
 }
 
 /// What the engine reads from a modelDescription.xml.
@@ -56,6 +60,9 @@ impl ModelDescription {
         let mut description = ModelDescription::default();
         // The ScalarVariable being read: its attributes, waiting for its type element.
         let mut pending: Option<(String, u32, String)> = None;
+        // The SimpleType being read (its name), and the units of those read.
+        let mut pending_type: Option<String> = None;
+        let mut type_units: Vec<(String, Option<String>)> = Vec::new();
         loop {
             let event = reader
                 .read_event()
@@ -87,7 +94,9 @@ impl ModelDescription {
                                 attribute(&e, "causality")?.unwrap_or_else(|| "local".into());
                             pending = Some((name, vr, causality));
                         }
+                        b"SimpleType" => pending_type = attribute(&e, "name")?,
                         b"Real" | b"Integer" | b"Enumeration" | b"Boolean" | b"String" => {
+                            let is_real = name.as_ref() == b"Real";
                             if let Some((name, value_reference, causality)) = pending.take() {
                                 let var_type = match name_of(&e).as_str() {
                                     "Real" => VarType::Real,
@@ -96,12 +105,29 @@ impl ModelDescription {
                                     "Enumeration" => VarType::Enumeration,
                                     _ => VarType::Integer,
                                 };
+                                let own = if is_real {
+                                    attribute(&e, "unit")?
+                                } else {
+                                    None
+                                };
+                                let unit = match own {
+                                    Some(unit) => Some(unit),
+                                    None => attribute(&e, "declaredType")?.and_then(|t| {
+                                        type_units
+                                            .iter()
+                                            .find(|(n, _)| *n == t)
+                                            .and_then(|(_, u)| u.clone())
+                                    }),
+                                };
                                 description.variables.push(ScalarVariable {
                                     name,
                                     value_reference,
                                     causality,
                                     var_type,
+                                    unit,
                                 });
+                            } else if let Some(type_name) = pending_type.take() {
+                                type_units.push((type_name, attribute(&e, "unit")?));
                             }
                         }
                         _ => {}
