@@ -13,20 +13,30 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+from fmpy import extract, read_model_description
 
-from auvsim import campaign, manoeuvres
-from auvsim.connection_map import load_connection_map
+from auvsim import campaign, engine, manoeuvres
+from auvsim.connection_map import (
+    ConnectionMapError,
+    connection_map_from_dict,
+    default_connection_map,
+    load_connection_map,
+)
 from auvsim.cosim import ClosedLoop, CoSimResult, CoSimulationError, Experiment
-from auvsim.engine import EngineLoop, EngineUnavailable, engine_library
+from auvsim.engine import EngineLoop, EngineUnavailable, engine_library, open_engine
 from auvsim.paths import ENGINE_BUILD_COMMAND, repo_root
 from auvsim.runners import DaskCluster, Job, ProcessPool, RunFailure, run_campaign
 
 PLANT_SWAP = repo_root() / "interop" / "plant_swap"
+#: Every connection map file the project ships.
+MAP_FILES = sorted(p for p in PLANT_SWAP.iterdir() if p.name.endswith((".map.json", ".map.toml")))
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -74,6 +84,181 @@ def test_a_converting_connection_map_is_bit_identical(fmu_pair: tuple[Path, Path
     path.write_text(json.dumps(cmap))
     case = campaign.fused_cases()[0]
     compare(fmu_pair, [("converting map", campaign.experiment(case, 2))], connection_map=path)
+
+
+# ------------------------------------------------------------ connection maps
+
+
+def toml_text(document: dict[str, Any]) -> str:
+    """A map document as TOML (null as false, as TOML has none)."""
+
+    def value(v: object) -> str:
+        if v is None or isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (int, float)):
+            return repr(v)
+        if isinstance(v, str):
+            return json.dumps(v)
+        assert isinstance(v, dict), v
+        return "{ " + ", ".join(f"{json.dumps(k)} = {value(x)}" for k, x in v.items()) + " }"
+
+    lines = [f"{key} = {value(v)}" for key, v in document.items() if not isinstance(v, dict)]
+    for key, section in document.items():
+        if isinstance(section, dict):
+            lines += [f"[{key}]", *(f"{json.dumps(k)} = {value(v)}" for k, v in section.items())]
+    return "\n".join(lines) + "\n"
+
+
+def engine_reads_the_file(monkeypatch: pytest.MonkeyPatch, path: Path) -> None:
+    """Make every EngineLoop give the engine the map file's path instead of the document."""
+    real = engine.open_engine
+
+    def from_file(config: dict[str, object]) -> int:
+        return real({**config, "connection_map": str(path), "connection_map_source": None})
+
+    monkeypatch.setattr(engine, "open_engine", from_file)
+
+
+@pytest.mark.parametrize("path", [*MAP_FILES, None], ids=lambda p: p.name if p else "default")
+def test_every_map_to_dict_round_trips(path: Path | None) -> None:
+    """EngineLoop sends the engine ``to_dict()``: it must read back as the same map."""
+    for cmap in [load_connection_map(path) if path else default_connection_map()]:
+        again = connection_map_from_dict(cmap.to_dict())
+        assert replace(again, source=None) == replace(cmap, source=None)
+        assert again.to_dict() == cmap.to_dict()
+
+
+@pytest.mark.parametrize("form", ["document", "json file", "toml file"])
+@pytest.mark.parametrize("path", MAP_FILES, ids=lambda p: p.name)
+def test_every_plant_swap_map_runs_bit_identical_in_the_engine(
+    path: Path, form: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, request: pytest.FixtureRequest
+) -> None:
+    """Every shipped map, given to the engine as a document (what EngineLoop
+    sends) or as a JSON or TOML file the engine reads itself. A map for a
+    plant the engine cannot load (the pythonfmu Nomoto plant) is read by the
+    engine, which then refuses the plant for the Python master."""
+    cmap = load_connection_map(path)
+    if form == "toml file":
+        path = tmp_path / (path.name.removesuffix(".json") + ".toml")
+        path.write_text(toml_text(cmap.to_dict()))
+        assert load_connection_map(path).to_dict() == cmap.to_dict()
+    if form != "document":
+        engine_reads_the_file(monkeypatch, path)
+    plant = {"NomotoHeadingPlant": "nomoto_fmu"}.get(cmap.model_identifier or "", "plant_fmu")
+    pair = (request.getfixturevalue(plant), request.getfixturevalue("controller_fmu"))
+    if plant == "nomoto_fmu":
+        with pytest.raises(CoSimulationError, match="Python master"):
+            EngineLoop(*pair, connection_map=path)
+        return
+    cases = [campaign.fused_cases()[0], campaign.step_cases()[0]]
+    compare(pair, [(f"{path.name} {case}", campaign.experiment(case, 4)) for case in cases], connection_map=path)
+
+
+def converting_map() -> dict[str, Any]:
+    """Our plant through a map that converts on every path the engine has:
+    the rudder and the measured heading (scaled, offset, unwrapped), the
+    plant parameters (renamed to themselves with a conversion, dropped),
+    fixed parameters, an extra output role."""
+    cmap = default_connection_map().to_dict()
+    cmap["inputs"]["rudder_command"] = {"variable": "rudder_command", "scale": 1.0, "offset": 0.0}
+    cmap["outputs"]["heading_measured"] = {"variable": "heading_measured", "scale": 1.0, "convention": "unwrapped"}
+    cmap["outputs"]["yaw_rate"] = {"variable": "yaw_rate", "unit": "rad/s"}
+    cmap["parameters"] = {
+        "initial_heading": {"variable": "initial_heading", "unit": "rad", "scale": 1.0, "offset": 0.125},
+        "wave_gain": {"variable": "wave_gain", "scale": 0.75},
+        "seed": "seed",
+        "heading_bias": None,
+    }
+    cmap["fixed_parameters"] = {"rudder_time_constant": 0.2, "wave_components": 24}
+    return cmap
+
+
+def test_a_map_converting_parameters_is_bit_identical(fmu_pair: tuple[Path, Path], tmp_path: Path) -> None:
+    path = tmp_path / "parameters.map.json"
+    path.write_text(json.dumps(converting_map()))
+    cases = [campaign.fused_cases()[0], campaign.step_cases()[0]]  # plant parameters, and if declared
+    experiments = [(str(case), campaign.experiment(case, 5)) for case in cases]
+    compare(fmu_pair, experiments, connection_map=path)
+    # A value the map cannot convert: refused by both masters.
+    bad = Experiment(stop_time=1.0, reference=0.1, plant_parameters={"initial_heading": True})
+    for master in (ClosedLoop, EngineLoop):
+        with master(*fmu_pair, connection_map=path) as loop:
+            with pytest.raises(ValueError, match="parameter initial_heading: cannot convert True"):
+                loop.run(bad)
+
+
+def extracted(fmu: Path, tmp_path: Path) -> str:
+    return str(Path(extract(str(fmu), unzipdir=str(tmp_path / fmu.stem))).resolve())
+
+
+def malformed(edit: str) -> dict[str, Any]:
+    """The identity map with one mistake."""
+    cmap = default_connection_map().to_dict()
+    if edit == "unknown unit":
+        cmap["inputs"]["rudder_command"]["unit"] = "furlong"
+    elif edit == "missing rudder_command":
+        del cmap["inputs"]["rudder_command"]
+    elif edit == "wrong variable":
+        cmap["outputs"]["heading_measured"]["variable"] = "compass"
+    elif edit == "wrong unit":
+        cmap["outputs"]["yaw_rate"] = {"variable": "yaw_rate", "unit": "deg/s"}
+    elif edit == "unknown key":
+        cmap["colour"] = "red"
+    elif edit == "bad convention":
+        cmap["outputs"]["heading"]["convention"] = "clockwise"
+    elif edit == "output as a fixed parameter":
+        cmap["fixed_parameters"] = {"heading": 1.0}
+    return cmap
+
+
+MALFORMED = {
+    "unknown unit": "rudder_command: unknown unit 'furlong'",
+    "missing rudder_command": "input 'rudder_command' is required",
+    "wrong variable": "output heading_measured: the FMU has no variable 'compass'",
+    "wrong unit": "output yaw_rate: the map says 'deg/s', the FMU declares yaw_rate in 'rad/s'",
+    "unknown key": "unknown keys ['colour']",
+    "bad convention": "unknown heading convention 'clockwise'",
+    "output as a fixed parameter": "fixed parameter heading has causality output",
+}
+
+
+@pytest.mark.parametrize("edit", list(MALFORMED))
+def test_the_engine_refuses_a_malformed_map_naming_the_problem(
+    edit: str, fmu_pair: tuple[Path, Path], tmp_path: Path
+) -> None:
+    """The engine's own reading and check of a map, bypassing Python's: the
+    configuration is built by hand. Python refuses the same map for the same
+    reason."""
+    plant, controller = fmu_pair
+    document = malformed(edit)
+    message = re.escape(MALFORMED[edit])
+    variables = {v.name: v for v in read_model_description(str(plant)).modelVariables}
+    with pytest.raises(ConnectionMapError, match=message):
+        connection_map_from_dict(document).check(variables, "AuvHeadingPlant")
+    config = {
+        "plant": {"directory": extracted(plant, tmp_path), "instance_name": "plant"},
+        "controller": {"directory": extracted(controller, tmp_path), "instance_name": "controller"},
+        "connection_map": document,
+    }
+    for form in ("document", "file"):
+        if form == "file":
+            path = tmp_path / "malformed.map.json"
+            path.write_text(json.dumps(document))
+            config["connection_map"] = str(path)
+        with pytest.raises(ConnectionMapError, match=message) as error:
+            engine_library().cosim_engine_close(open_engine(config))
+        assert str(error.value).startswith("the engine refused the connection map: connection map")
+        if form == "file":
+            assert str(path) in str(error.value)  # a file names itself
+
+
+def test_an_engine_loop_reports_a_map_that_does_not_fit_with_its_file(
+    fmu_pair: tuple[Path, Path], tmp_path: Path
+) -> None:
+    path = tmp_path / "compass.map.json"
+    path.write_text(json.dumps(malformed("wrong variable")))
+    with pytest.raises(ConnectionMapError, match=re.escape(f"({path}):\n  output heading_measured: the FMU has no")):
+        EngineLoop(*fmu_pair, connection_map=path)
 
 
 def test_the_engine_measures_the_fmus_time_and_counts_calls(fmu_pair: tuple[Path, Path]) -> None:

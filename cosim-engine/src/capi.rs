@@ -3,9 +3,8 @@
 //! caller's buffers, read the failure message, close. Every entry point
 //! null-checks its pointers and catches panics.
 
-use crate::master::{
-    Conversion, Master, ParameterGroup, Records, Roles, Run, Target, Value, BLOCKS,
-};
+use crate::connection_map::{json_value, ConnectionMap};
+use crate::master::{Master, ParameterGroup, Records, Run, Value, BLOCKS};
 use crate::Fmu;
 use serde::Deserialize;
 use std::ffi::{c_char, c_int, CStr};
@@ -13,7 +12,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 /// Version of [`RunArgs`], [`RunOutcome`] and the JSON formats; bump on any change.
-pub const ABI_VERSION: u32 = 1;
+pub const ABI_VERSION: u32 = 2;
 
 /// [`cosim_engine_run`]: the run completed.
 pub const RUN_COMPLETED: c_int = 0;
@@ -22,9 +21,11 @@ pub const RUN_FAILED: c_int = 1;
 /// [`cosim_engine_run`]: the arguments were refused before any FMI call.
 pub const RUN_INVALID_ARGUMENTS: c_int = -1;
 
-/// An engine: the wired master and the message of its last failure.
+/// An engine: the wired master, the plant's connection map and the message
+/// of its last failure.
 pub struct Engine {
     master: Master,
+    connection_map: ConnectionMap,
     message: String,
 }
 
@@ -37,18 +38,16 @@ struct FmuConfig {
 }
 
 #[derive(Deserialize)]
-struct RolesConfig {
-    rudder_command: String,
-    sea_state: Option<String>,
-    heading_measured: String,
-    conversion: Option<[f64; 4]>,
-}
-
-#[derive(Deserialize)]
 struct Config {
     plant: FmuConfig,
     controller: FmuConfig,
-    roles: RolesConfig,
+    /// The plant's connection map: the document (the format of
+    /// `scripts/auvsim/connection_map.py`), or the path of a `.json` or
+    /// `.toml` map file.
+    connection_map: serde_json::Value,
+    /// The file a map document came from (named in messages).
+    #[serde(default)]
+    connection_map_source: Option<PathBuf>,
     /// Append every log line of both FMUs to this file as it arrives.
     #[serde(default)]
     log_file: Option<PathBuf>,
@@ -56,27 +55,28 @@ struct Config {
 
 impl Engine {
     /// Open from the JSON configuration (see `scripts/auvsim/engine.py`).
+    /// A connection map that is malformed or does not fit the plant is
+    /// refused with a message starting "connection map".
     pub fn open(config: &str) -> Result<Engine, String> {
         let config: Config =
             serde_json::from_str(config).map_err(|e| format!("engine configuration: {e}"))?;
+        let connection_map = match &config.connection_map {
+            serde_json::Value::String(path) => ConnectionMap::load(path),
+            document => {
+                ConnectionMap::from_value(document, config.connection_map_source.as_deref())
+            }
+        }
+        .and_then(|map| map.fixed_values().map(|_| map))
+        .map_err(|e| format!("connection map: {e}"))?;
         let log_file = config.log_file.as_deref();
         let open =
             |c: &FmuConfig| Fmu::open(&c.directory, &c.instance_name, c.logging_on, log_file);
         let plant = open(&config.plant)?;
         let controller = open(&config.controller)?;
-        let roles = Roles {
-            rudder_command: config.roles.rudder_command,
-            sea_state: config.roles.sea_state,
-            heading_measured: config.roles.heading_measured,
-            conversion: config.roles.conversion.map(|[hs, ho, rs, ro]| Conversion {
-                heading_scale: hs,
-                heading_offset: ho,
-                rudder_scale: rs,
-                rudder_offset: ro,
-            }),
-        };
+        connection_map.check(&plant.description)?;
         Ok(Engine {
-            master: Master::new(plant, controller, &roles)?,
+            master: Master::new(plant, controller, &connection_map.roles())?,
+            connection_map,
             message: String::new(),
         })
     }
@@ -87,7 +87,11 @@ impl Engine {
 /// the Real blocks, `int` for the others), or is NULL when that is zero.
 #[repr(C)]
 pub struct RunArgs {
-    /// JSON: `[["plant" | "controller", [[name, value], ...]], ...]`, set in order.
+    /// JSON: `{"plant_if_declared": [[name, value], ...], "plant": [...],
+    /// "controller": [...]}` (each optional), the plant's with canonical
+    /// names: the engine sets the map's fixed parameters, then those of
+    /// `plant_if_declared` the plant declares and those of `plant`, both
+    /// translated by the connection map, then the controller's.
     pub parameters_json: *const c_char,
     pub start_time: f64,
     pub stop_time: f64,
@@ -118,38 +122,38 @@ pub struct RunOutcome {
     pub calls: u64,
 }
 
-fn parse_parameters(json: &str) -> Result<Vec<ParameterGroup>, String> {
-    let groups: Vec<(String, Vec<(String, serde_json::Value)>)> =
-        serde_json::from_str(json).map_err(|e| format!("parameters: {e}"))?;
-    groups
+/// The canonical parameters of a run (see [`RunArgs::parameters_json`]).
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct Parameters {
+    #[serde(default)]
+    plant_if_declared: Vec<(String, serde_json::Value)>,
+    #[serde(default)]
+    plant: Vec<(String, serde_json::Value)>,
+    #[serde(default)]
+    controller: Vec<(String, serde_json::Value)>,
+}
+
+fn values(pairs: Vec<(String, serde_json::Value)>) -> Result<Vec<(String, Value)>, String> {
+    pairs
         .into_iter()
-        .map(|(target, values)| {
-            let target = match target.as_str() {
-                "plant" => Target::Plant,
-                "controller" => Target::Controller,
-                other => return Err(format!("parameters: unknown target {other:?}")),
-            };
-            let values = values
-                .into_iter()
-                .map(|(name, value)| {
-                    let value = match &value {
-                        serde_json::Value::Bool(b) => Value::Boolean(*b),
-                        serde_json::Value::Number(n) => match n.as_i64() {
-                            Some(i) => Value::Integer(i),
-                            None => Value::Real(n.as_f64().ok_or("a number out of range")?),
-                        },
-                        other => {
-                            return Err(format!(
-                                "parameter {name}: {other} is not a number or boolean"
-                            ))
-                        }
-                    };
-                    Ok((name, value))
-                })
-                .collect::<Result<_, String>>()?;
-            Ok(ParameterGroup { target, values })
+        .map(|(name, value)| match json_value(&value) {
+            Some(v) => Ok((name, v)),
+            None => Err(format!(
+                "parameter {name}: {value} is not a number or boolean"
+            )),
         })
         .collect()
+}
+
+fn parse_parameters(engine: &Engine, json: &str) -> Result<Vec<ParameterGroup>, String> {
+    let p: Parameters = serde_json::from_str(json).map_err(|e| format!("parameters: {e}"))?;
+    engine.connection_map.parameter_groups(
+        &engine.master.plant.description,
+        &values(p.plant_if_declared)?,
+        &values(p.plant)?,
+        &values(p.controller)?,
+    )
 }
 
 /// Copy `text` into `buffer` (NUL-terminated, truncated to `len - 1` bytes)
@@ -280,17 +284,17 @@ unsafe fn run(engine: &mut Engine, args: &RunArgs) -> (c_int, RunOutcome) {
         engine.message = message;
         (RUN_INVALID_ARGUMENTS, RunOutcome::default())
     };
-    let parameters = if args.parameters_json.is_null() {
-        Vec::new()
+    let json = if args.parameters_json.is_null() {
+        Ok("{}")
     } else {
         // SAFETY: a NUL-terminated string.
-        match unsafe { CStr::from_ptr(args.parameters_json) }.to_str() {
-            Ok(json) => match parse_parameters(json) {
-                Ok(p) => p,
-                Err(e) => return invalid(engine, e),
-            },
-            Err(_) => return invalid(engine, "the parameters are not UTF-8".into()),
-        }
+        unsafe { CStr::from_ptr(args.parameters_json) }
+            .to_str()
+            .map_err(|_| "the parameters are not UTF-8".to_string())
+    };
+    let parameters = match json.and_then(|json| parse_parameters(engine, json)) {
+        Ok(p) => p,
+        Err(e) => return invalid(engine, e),
     };
     let rows = args.steps.saturating_add(1);
     // SAFETY (the slices below): the caller owns arrays of these lengths.

@@ -3,9 +3,12 @@ behind the interface of :class:`auvsim.cosim.ClosedLoop`.
 
 :class:`EngineLoop` opens both FMUs in the engine (it loads their binaries
 itself, through their C symbols) and runs whole experiments there: reset,
-parameters, initialization, every communication step, termination. Python
-only prepares the per-step series and the parameter groups (the same
-functions as the Python master) and turns the engine's records into a
+parameters, initialization, every communication step, termination. The
+engine couples the plant by its connection map, which it reads in the file
+format of :mod:`auvsim.connection_map` (it checks the map against the plant,
+derives the coupled roles and conversions, and translates the plant
+parameters itself). Python only prepares the per-step series and the
+canonical parameters and turns the engine's records into a
 :class:`~auvsim.cosim.CoSimResult`. The coupling is the Python master's, call
 for call, so the results are bit-identical to it; the Python master stays the
 reference (``master="python"``).
@@ -24,18 +27,18 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
-from fmpy import extract, read_model_description
+from fmpy import extract
 
-from .connection_map import ConnectionMap, HeadingConvention, resolve_connection_map
+from .connection_map import ConnectionMap, ConnectionMapError, resolve_connection_map
 from .cosim import (
     CoSimResult,
     CoSimulationError,
     Experiment,
     assemble_result,
-    parameter_groups,
     run_series,
 )
 from .paths import ENGINE_BUILD_COMMAND, controller_fmu_path, engine_library_path, plant_fmu_path
@@ -44,7 +47,7 @@ if TYPE_CHECKING:
     from .cosim import ClosedLoop
 
 #: ``cosim_engine_abi_version()`` this module was written against.
-ABI_VERSION = 1
+ABI_VERSION = 2
 _RUN_COMPLETED, _RUN_FAILED, _RUN_INVALID_ARGUMENTS = 0, 1, -1
 
 #: The engine's recorded blocks (``master::BLOCKS``), in record order, with
@@ -150,17 +153,31 @@ def _text(function: ctypes._CFuncPtr, handle: int) -> str:
     return buffer.value.decode("utf-8", "replace")
 
 
-def _roles(cmap: ConnectionMap) -> dict[str, object]:
-    """The connection map's coupled roles for the engine, with the conversion
-    the Python master applies in its loop (None: values are copied)."""
-    rudder, measured = cmap.rudder, cmap.heading_measured
-    copies = rudder.is_identity and measured.is_identity and measured.convention is HeadingConvention.POSITIVE
-    return {
-        "rudder_command": rudder.variable,
-        "sea_state": cmap.sea_state.variable if cmap.sea_state is not None else None,
-        "heading_measured": measured.variable,
-        "conversion": None if copies else [measured.scale, measured.offset, rudder.scale, rudder.offset],
-    }
+def open_engine(config: Mapping[str, object]) -> int:
+    """Open an engine from its configuration (``cosim_engine_open``) and
+    return its handle; free it with ``engine_library().cosim_engine_close``.
+
+    ``config``: ``plant`` and ``controller`` (``directory``,
+    ``instance_name``, ``logging_on``), ``connection_map`` (the map document,
+    :meth:`ConnectionMap.to_dict`, or the path of a map file, which the
+    engine reads), ``connection_map_source`` (the file a document came from,
+    for messages) and ``log_file``. A map the engine refuses (malformed, or
+    not fitting the plant) raises :class:`ConnectionMapError`, other
+    failures :class:`CoSimulationError`.
+    """
+    error = ctypes.create_string_buffer(4096)
+    handle = engine_library().cosim_engine_open(json.dumps(config).encode(), error, len(error))
+    if not handle:
+        message = error.value.decode("utf-8", "replace")
+        if message.startswith("connection map"):
+            raise ConnectionMapError(f"the engine refused the connection map: {message}")
+        raise CoSimulationError(f"the engine could not open the FMUs: {message}")
+    return handle
+
+
+def _parameters(values: Mapping[str, object]) -> list[list[object]]:
+    """Parameters as the engine reads them: ``[[name, value], ...]`` in order."""
+    return [[name, _json_value(value)] for name, value in values.items()]
 
 
 def _json_value(value: object) -> bool | int | float:
@@ -214,10 +231,7 @@ class EngineLoop:
         try:
             plant_dir = self._directory(Path(plant_fmu or plant_fmu_path()))
             controller_dir = self._directory(Path(controller_fmu or controller_fmu_path()))
-            plant_md = read_model_description(str(plant_dir))
-            self.plant_variables = {v.name: v for v in plant_md.modelVariables}
-            self.plant_model_identifier = plant_md.coSimulation.modelIdentifier if plant_md.coSimulation else ""
-            self.connection_map.check(self.plant_variables, self.plant_model_identifier)
+            source = self.connection_map.source
             config = {
                 "plant": {"directory": str(plant_dir), "instance_name": "plant", "logging_on": logging_on},
                 "controller": {
@@ -225,13 +239,12 @@ class EngineLoop:
                     "instance_name": "controller",
                     "logging_on": logging_on,
                 },
-                "roles": _roles(self.connection_map),
+                # The engine checks the map against the plant and couples by it.
+                "connection_map": self.connection_map.to_dict(),
+                "connection_map_source": str(source) if source is not None else None,
                 "log_file": str(log_file) if log_file is not None else None,
             }
-            error = ctypes.create_string_buffer(4096)
-            handle = self._library.cosim_engine_open(json.dumps(config).encode(), error, len(error))
-            if not handle:
-                raise CoSimulationError(f"the engine could not open the FMUs: {error.value.decode('utf-8', 'replace')}")
+            handle = open_engine(config)
             self._handle = handle
             layout = json.loads(_text(self._library.cosim_engine_layout, handle))
             self._layout: list[tuple[str, str, type, tuple[str, ...]]] = [
@@ -262,9 +275,14 @@ class EngineLoop:
         self.runs += 1
         series = run_series(experiment)
         n = series.steps
-        groups = parameter_groups(experiment, self.connection_map, self.plant_variables)
+        # Canonical names: the engine applies the map's fixed parameters and
+        # translates the plant's (cosim.parameter_groups, natively).
         parameters = json.dumps(
-            [[target, [[name, _json_value(value)] for name, value in values.items()]] for target, values in groups]
+            {
+                "plant_if_declared": _parameters(experiment.plant_parameters_if_declared),
+                "plant": _parameters(experiment.plant_parameters),
+                "controller": _parameters(experiment.controller_parameters),
+            }
         )
         records = [np.empty((n + 1, len(names)), dtype=dtype) for _, _, dtype, names in self._layout]
         args = _RunArgs()
@@ -335,4 +353,4 @@ def open_master(
 MASTERS: tuple[str, ...] = ("engine", "python")
 
 
-__all__ = ["MASTERS", "EngineLoop", "EngineUnavailable", "engine_library", "open_master"]
+__all__ = ["MASTERS", "EngineLoop", "EngineUnavailable", "engine_library", "open_engine", "open_master"]
