@@ -10,6 +10,9 @@ its variables plays each role and how its values convert::
 (``unit`` gives the scale for the usual cases: ``"deg"`` means
 ``scale = 180 / pi``), and how the vendor wraps its heading.  The default map
 (:func:`default_connection_map`) is the identity on ``AuvHeadingPlant``.
+The compiled engine (:class:`auvsim.engine.EngineLoop`) reads the same format
+itself (``cosim-engine/src/connection_map.rs``: the same checks, messages and
+conversions); keep the two readers in step.
 
 Roles
 -----
