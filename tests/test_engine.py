@@ -37,7 +37,9 @@ from auvsim.runners import CampaignResult, DaskCluster, Job, ProcessPool, RunFai
 
 PLANT_SWAP = repo_root() / "interop" / "plant_swap"
 #: Every connection map file the project ships.
-MAP_FILES = sorted(p for p in PLANT_SWAP.iterdir() if p.name.endswith((".map.json", ".map.toml")))
+# (glob, not iterdir: a Dask worker that unpickles this module's functions
+# imports it where the repository's files may not be.)
+MAP_FILES = sorted([*PLANT_SWAP.glob("*.map.json"), *PLANT_SWAP.glob("*.map.toml")])
 
 
 @pytest.fixture(scope="session", autouse=True)

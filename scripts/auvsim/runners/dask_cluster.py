@@ -201,8 +201,10 @@ class DaskCluster:
             running = as_completed(list(futures), with_results=True, raise_errors=False)
             for future, value in running:
                 first, count, serial = futures.pop(future)
-                if future.status == "error":
-                    _, exc, _ = value
+                if future.status in ("error", "cancelled"):
+                    # A cancelled task (its inputs were lost with a dead worker)
+                    # comes as the exception itself, a failed one as (type, exc, tb).
+                    exc = value if isinstance(value, BaseException) else value[1]
                     if not contain_failures:
                         raise exc
                     if count > 1:
@@ -211,9 +213,12 @@ class DaskCluster:
                             running.add(submit(j, 1))
                         continue
                     crashed, token = isinstance(exc, KilledWorker), f"0:{serial}"
-                    if crashed and visible and status_dir is not None and token not in status_dir.tokens():
+                    never_started = future.status == "cancelled" or (
+                        crashed and visible and status_dir is not None and token not in status_dir.tokens()
+                    )
+                    if never_started:
                         if requeued.get(first, 0) < REQUEUES:
-                            # It never started: it waited on the worker another run crashed.
+                            # It waited on the worker another run crashed, or lost its inputs with it.
                             requeued[first] = requeued.get(first, 0) + 1
                             running.add(submit(first, 1))
                             continue
