@@ -47,7 +47,7 @@ from typing import Any
 
 from ..cosim import CoSimResult
 from ..engine import MASTERS
-from ..runners import Backend, CampaignResult, DaskCluster, Job, Outcome, RunFailure, run_campaign
+from ..runners import Backend, CampaignResult, Job, Outcome, RunFailure, run_campaign
 from .jobs import (
     FUSED_SEA_STATE,
     GRID_PREFIXES,
@@ -99,6 +99,13 @@ def row(spec: RunSpec, outcome: Outcome) -> dict[str, Any]:
     return out
 
 
+def _default_backend() -> Backend:
+    """A local Dask cluster, imported only when a campaign needs it."""
+    from ..runners.dask_cluster import DaskCluster
+
+    return DaskCluster()
+
+
 def run_montecarlo(
     specs: Sequence[RunSpec],
     plant_fmu: str | Path,
@@ -117,7 +124,7 @@ def run_montecarlo(
         jobs,
         plant_fmu,
         controller_fmu,
-        backend or DaskCluster(),
+        backend or _default_backend(),
         contain_failures=True,
         progress=progress,
         on_outcome=report,

@@ -23,12 +23,25 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from ..engine import MASTERS
-from .dask_cluster import DaskCluster
 from .pool import ProcessPool
 from .worker import Backend, CampaignResult, ClosedLoopCache, FmuRef, Job, Outcome, RunFailure
+
+if TYPE_CHECKING:
+    from .dask_cluster import DaskCluster
+
+
+def __getattr__(name: str) -> Any:
+    # Dask is imported when asked for: a process-pool worker that unpickles a
+    # job from this package does not pay distributed's second of imports.
+    if name == "DaskCluster":
+        from .dask_cluster import DaskCluster
+
+        return DaskCluster
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 Case_ = TypeVar("Case_")
 Record_ = TypeVar("Record_")

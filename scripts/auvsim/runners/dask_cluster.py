@@ -29,7 +29,14 @@ from typing import Any
 from ..paths import ENGINE_LIBRARY_ENV, engine_library_path
 from . import status
 from .status import StatusDirectory
+from distributed.diagnostics.plugin import WorkerPlugin
+
 from .worker import CampaignResult, ClosedLoopCache, FmuRef, Job, Outcome, RunFailure, execute, fmu_path
+
+
+class ClosedLoopCachePlugin(ClosedLoopCache, WorkerPlugin):
+    """The :class:`~.worker.ClosedLoopCache` as a Dask worker plugin (its
+    setup and teardown are the plugin's)."""
 
 
 #: How many times a run whose worker died before it started is submitted again.
@@ -164,7 +171,7 @@ class DaskCluster:
                 if master == "engine":
                     ref, payload = FmuRef.of(engine_library_path())
                     engine = [ref, client.scatter(payload, broadcast=True)]
-            client.register_plugin(ClosedLoopCache(), name=ClosedLoopCache.name)
+            client.register_plugin(ClosedLoopCachePlugin(), name=ClosedLoopCache.name)
             if status_dir is not None and self.scheduler is not None:
                 visible = all(client.run(status.sees, str(status_dir.path)).values())
             info = client.scheduler_info()

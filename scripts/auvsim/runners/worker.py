@@ -10,6 +10,7 @@ import hashlib
 import math
 import os
 import shutil
+import sys
 import tempfile
 import threading
 import time
@@ -17,8 +18,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
-
-from distributed.diagnostics.plugin import WorkerPlugin
 
 from ..cosim import ClosedLoop, CoSimulationError
 from ..engine import MASTERS, EngineLoop, open_master
@@ -120,11 +119,11 @@ class Backend(Protocol):
     ) -> CampaignResult: ...
 
 
-class ClosedLoopCache(WorkerPlugin):
+class ClosedLoopCache:
     """Loaded closed loops of one worker process, one per thread and FMU pair.
 
-    On a Dask worker it is registered as a worker plugin (name :attr:`name`)
-    and :meth:`teardown` frees the FMU instances and deletes their extraction
+    On a Dask worker it is registered as a worker plugin (name :attr:`name`;
+    :class:`~.dask_cluster.ClosedLoopCachePlugin`) and :meth:`teardown` frees the FMU instances and deletes their extraction
     directories when the worker closes; elsewhere (a process-pool worker, or
     before the plugin is registered) a module-level instance serves. The state
     is made in :meth:`setup`, on the worker, so the plugin pickles as an empty
@@ -183,11 +182,12 @@ atexit.register(LOCAL_CACHE.close)
 
 
 def _cache() -> ClosedLoopCache:
+    # Only a process that imported distributed can be a Dask worker; the
+    # others (process-pool workers) never import it.
+    distributed = sys.modules.get("distributed")
     try:
-        from distributed import get_worker
-
-        plugin = get_worker().plugins.get(ClosedLoopCache.name)
-    except (ImportError, ValueError):
+        plugin = distributed.get_worker().plugins.get(ClosedLoopCache.name) if distributed else None
+    except ValueError:  # not on a worker
         plugin = None
     return plugin if isinstance(plugin, ClosedLoopCache) else LOCAL_CACHE
 
