@@ -35,6 +35,8 @@ def test_fused_campaign_on_a_two_worker_local_cluster(tmp_path: Path, fmu_pair: 
             "5",
             "--workers",
             "2",
+            "--backend",
+            "dask",
             "--out",
             str(out),
             "--no-progress",
@@ -73,6 +75,7 @@ def test_fused_campaign_on_a_two_worker_local_cluster(tmp_path: Path, fmu_pair: 
 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 20 and summary["failed"] == 0 and summary["workers"] == 2
+    assert summary["backend"] == "dask"
     assert summary["loads"] == 2, "each worker loads the FMUs once and reuses them (fmi2Reset)"
     assert summary["runs_per_s"] > 0
     text = (out / "summary.md").read_text()

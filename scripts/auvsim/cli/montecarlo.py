@@ -3,12 +3,14 @@
 ``python scripts/montecarlo.py [--scenario fused] [--seeds 1000] [--strategies fusion ...]
 [--sea-states 1 3 4] [--grid FILE] [--workers 2 | --scheduler ADDRESS] [--backend dask|pool] [--out DIR]``
 
-Runs seeds x sea states x strategies (x every point of a parameter grid) on a
-Dask cluster: a LocalCluster of worker processes (one thread each) by
-default, or an existing cluster with ``--scheduler ADDRESS`` (its workers get
-the auvsim package and both FMUs sent over; they need Python with the pinned
-requirements); ``--backend pool`` runs the same campaign on a process pool
-of this machine instead, without Dask. Each worker loads the FMUs once and reuses the instances with
+Runs seeds x sea states x strategies (x every point of a parameter grid) on
+``--workers`` worker processes of this machine (a process pool by default;
+``--backend dask`` for a Dask LocalCluster), or on an existing Dask cluster
+with ``--scheduler ADDRESS`` (its workers get the auvsim package and both
+FMUs sent over; they need Python with the pinned requirements). On one
+machine the pool is the default because it is the lighter of the two: a
+LocalCluster adds a scheduler and a nanny per worker that compete with the
+runs for the cores (docs/performance.md, section 8). Each worker loads the FMUs once and reuses the instances with
 fmi2Reset; the metrics are computed on the workers. Shows a progress bar and
 writes into DIR (default results/montecarlo/):
 
@@ -94,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cluster = parser.add_mutually_exclusive_group()
     cluster.add_argument(
-        "--workers", type=int, default=2, help="worker processes of the LocalCluster (default 2, one thread each)"
+        "--workers", type=int, default=2, help="worker processes on this machine (default 2, one thread each)"
     )
     cluster.add_argument(
         "--scheduler",
@@ -105,8 +107,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--backend",
         choices=("dask", "pool"),
-        default="dask",
-        help="dask: a Dask cluster (default); pool: a process pool on this machine",
+        default=None,
+        help="pool: a process pool on this machine (default without --scheduler); "
+        "dask: a Dask cluster (a LocalCluster of --workers, or the --scheduler's)",
     )
     add_master_option(parser)
     parser.add_argument(
@@ -135,6 +138,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.scheduler is None and args.workers < 1:
         print("--workers must be at least 1", file=sys.stderr)
         return 2
+    if args.backend is None:
+        args.backend = "pool" if args.scheduler is None else "dask"
     if args.scheduler is not None and args.backend == "pool":
         print("--scheduler needs the dask back-end", file=sys.stderr)
         return 2

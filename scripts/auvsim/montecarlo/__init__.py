@@ -1,9 +1,10 @@
 """Monte Carlo campaigns: seeds x sea states x strategies x a parameter grid.
 
 A campaign is a list of :class:`RunSpec` s (one co-simulation each,
-:mod:`.jobs`), run by the campaign API of :mod:`auvsim.runners` on a Dask
-cluster (a :class:`distributed.LocalCluster` of worker processes with one
-thread each by default, or any existing cluster) or a local process pool.
+:mod:`.jobs`), run by the campaign API of :mod:`auvsim.runners` on a local
+process pool (the default) or a Dask cluster (a
+:class:`distributed.LocalCluster` of worker processes with one thread each,
+or any existing cluster).
 Every worker process keeps one loaded closed loop and reuses it for every
 run it gets, so the FMUs are extracted, loaded and instantiated once per
 worker and each run starts with ``fmi2Reset`` (FMPy's parameter-sweep
@@ -47,7 +48,7 @@ from typing import Any
 
 from ..cosim import CoSimResult
 from ..engine import MASTERS
-from ..runners import Backend, CampaignResult, Job, Outcome, RunFailure, run_campaign
+from ..runners import Backend, CampaignResult, Job, Outcome, ProcessPool, RunFailure, run_campaign
 from .jobs import (
     FUSED_SEA_STATE,
     GRID_PREFIXES,
@@ -99,13 +100,6 @@ def row(spec: RunSpec, outcome: Outcome) -> dict[str, Any]:
     return out
 
 
-def _default_backend() -> Backend:
-    """A local Dask cluster, imported only when a campaign needs it."""
-    from ..runners.dask_cluster import DaskCluster
-
-    return DaskCluster()
-
-
 def run_montecarlo(
     specs: Sequence[RunSpec],
     plant_fmu: str | Path,
@@ -115,8 +109,8 @@ def run_montecarlo(
     on_row: Callable[[dict[str, Any]], None] | None = None,
     master: str = MASTERS[0],
 ) -> tuple[list[dict[str, Any]], CampaignResult]:
-    """Run `specs` on `master` (default back-end: a 2-worker Dask
-    LocalCluster) and return their rows in run order with the campaign's
+    """Run `specs` on `master` (default back-end: a process pool of 2
+    workers, as the command line) and return their rows in run order with the campaign's
     figures. Failed runs are rows with their error; the campaign goes on."""
     jobs = [Job(_experiment, _metrics, spec, spec.seed) for spec in specs]
     report = None if on_row is None else (lambda i, outcome: on_row(row(specs[i], outcome)))
@@ -124,7 +118,7 @@ def run_montecarlo(
         jobs,
         plant_fmu,
         controller_fmu,
-        backend or _default_backend(),
+        backend or ProcessPool(2),
         contain_failures=True,
         progress=progress,
         on_outcome=report,
