@@ -41,7 +41,7 @@ from auvsim import montecarlo as mc
 from auvsim import strategies
 from auvsim.paths import controller_fmu_path, plant_fmu_path, results_dir
 from auvsim.cli.options import add_master_option
-from auvsim.runners import Backend, DaskCluster, ProcessPool
+from auvsim.runners import Backend, ProcessPool
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -161,6 +161,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         backend: Backend = ProcessPool(args.workers)
         where = f"process pool of {args.workers} workers"
     else:
+        # Imported here: the pool's fork server imports this module, and its
+        # workers need no Dask.
+        from auvsim.runners.dask_cluster import DaskCluster
+
         backend = DaskCluster(args.workers, args.scheduler, args.batch)
         where = f"scheduler {args.scheduler}" if args.scheduler else f"LocalCluster of {args.workers} worker processes"
     print(
