@@ -26,7 +26,7 @@ pub struct CostWeights {
 pub struct CostWindow {
     /// e(j)^2 of ages 1..l (ring-ordered); `next` holds the oldest, age l.
     squares: Vec<f64>,
-    /// exp(-tau a) at index a (ages 0..l), for the direct sum.
+    /// exp(-tau a) at index a (ages 0..l-1), for the direct sum.
     age_decays: Vec<f64>,
     next: usize,
     sum: f64,

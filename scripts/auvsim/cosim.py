@@ -177,6 +177,8 @@ class Experiment:
             ``stop_time`` inclusive; None: every communication point.  The
             FMUs still exchange values at every step: only the result is
             thinner (a long sweep keeps a tenth of the memory at 0.1 s).
+            A swapped plant's heading convention is checked on the
+            recorded samples only.
 
     With a swapped plant, names that its connection map lists under
     ``parameters`` are renamed and converted (``initial_heading`` stays in

@@ -5,7 +5,7 @@
 Times ``run(experiment(Case("fused", strategy), seed))`` (3600 communication
 steps of 0.01 s, both FMUs loaded once, ``fmi2Reset`` between runs, as the
 campaign workers do) in one process pinned to one core, in interleaved
-rounds of three runs of one seed each:
+rounds of three runs of one seed each (every other round in reverse order):
 
 1. the Python master (:class:`auvsim.cosim.ClosedLoop`, the reference);
 2. the compiled engine (:class:`auvsim.engine.EngineLoop`);
@@ -273,9 +273,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     warmup = range(1000, 1000 + args.warmup)
 
     # Interleaved rounds (Python master, engine, engine timing its calls, for
-    # one seed each): a machine whose speed drifts during the benchmark slows
-    # both masters alike instead of one pass, and the speed-up is the median
-    # of the rounds' own ratios.
+    # one seed each; every other round in the reverse order, so neither master
+    # always follows the other): a machine whose speed drifts during the
+    # benchmark slows both masters alike instead of one pass, and the speed-up
+    # is the median of the rounds' own ratios.
     python_walls: list[float] = []
     engine_walls: list[float] = []
     measured_walls: list[float] = []
@@ -283,16 +284,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     measured_calls: list[dict[str, int]] = []
     with ClosedLoop(plant, controller) as loop, EngineLoop(plant, controller) as engine:
         time_runs(loop, args.strategy, warmup)
-        time_runs(engine, args.strategy, warmup)
-        for seed in seeds:
-            python_walls += time_runs(loop, args.strategy, [seed])[0]
-            engine.measure = False
-            engine_walls += time_runs(engine, args.strategy, [seed])[0]
-            engine.measure = True
-            walls, seconds, calls_made = time_runs(engine, args.strategy, [seed])
-            measured_walls += walls
-            measured += seconds
-            measured_calls += calls_made
+        for measure in (True, False):  # both engine modes warm
+            engine.measure = measure
+            time_runs(engine, args.strategy, warmup)
+        for k, seed in enumerate(seeds):
+            for role in ("python", "engine", "measured") if k % 2 == 0 else ("measured", "engine", "python"):
+                if role == "python":
+                    python_walls += time_runs(loop, args.strategy, [seed])[0]
+                    continue
+                engine.measure = role == "measured"
+                walls, seconds, calls_made = time_runs(engine, args.strategy, [seed])
+                if role == "engine":
+                    engine_walls += walls
+                else:
+                    measured_walls += walls
+                    measured += seconds
+                    measured_calls += calls_made
     python, engine_wall = summarise(python_walls), summarise(engine_walls)
     # The engine's cost in each measured run: its wall time over its FMUs' time.
     overheads = [wall / run["fmu"] for wall, run in zip(measured_walls, measured)]

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
+import queue
 import statistics
 import time
 from collections.abc import Sequence
@@ -28,35 +29,53 @@ from auvsim.campaign import Case, experiment
 from auvsim.engine import EngineLoop
 
 
-def _runs_per_second(
-    cpu: int, runs: int, strategy: str, start: Barrier, results: "multiprocessing.Queue[float]"
+#: Seconds a benchmark process may take to load, start or report.
+TIMEOUT_S: float = 600.0
+
+
+def _time_runs(
+    cpu: int, runs: int, strategy: str, start: Barrier, results: "multiprocessing.Queue[tuple[float, float]]"
 ) -> None:
-    """One process: pin to `cpu`, load the engine, warm up, wait for the others, time `runs` runs."""
+    """One process: pin to `cpu`, load the engine, warm up, wait for the
+    others, run `runs` runs; report when they began and ended (the system's
+    monotonic clock, the same in every process)."""
     os.sched_setaffinity(0, {cpu})
     experiments = [experiment(Case("fused", strategy), seed) for seed in range(1, runs + 1)]
     with EngineLoop() as engine:
         engine.run(experiments[0])
-        start.wait()
-        began = time.perf_counter()
+        start.wait(TIMEOUT_S)
+        began = time.monotonic()
         for exp in experiments:
             engine.run(exp)
-        results.put(runs / (time.perf_counter() - began))
+        results.put((began, time.monotonic()))
 
 
-def measure(cpus: Sequence[int], runs: int, strategy: str) -> list[float]:
-    """Runs/s of each of ``len(cpus)`` processes running at once, one per core."""
+def measure(cpus: Sequence[int], runs: int, strategy: str) -> float:
+    """Runs/s of ``len(cpus)`` processes running at once, one per core: all
+    their runs over the span from the first start to the last end (a process
+    that finishes early leaves the other alone on the machine; counting each
+    over its own span would credit that)."""
     context = multiprocessing.get_context("spawn")
     start = context.Barrier(len(cpus))
-    results: multiprocessing.Queue[float] = context.Queue()
-    processes = [context.Process(target=_runs_per_second, args=(cpu, runs, strategy, start, results)) for cpu in cpus]
+    results: multiprocessing.Queue[tuple[float, float]] = context.Queue()
+    processes = [context.Process(target=_time_runs, args=(cpu, runs, strategy, start, results)) for cpu in cpus]
     for process in processes:
         process.start()
-    rates = [results.get() for _ in processes]
-    for process in processes:
-        process.join()
-        if process.exitcode:
-            raise RuntimeError(f"a benchmark process exited with code {process.exitcode}")
-    return rates
+    try:
+        spans = [results.get(timeout=TIMEOUT_S) for _ in processes]
+    except queue.Empty:
+        codes = [p.exitcode for p in processes]
+        raise RuntimeError(
+            f"a benchmark process did not report within {TIMEOUT_S:.0f} s (exit codes {codes})"
+        ) from None
+    finally:
+        for process in processes:
+            process.join(TIMEOUT_S)
+            if process.is_alive():
+                process.kill()
+    if any(p.exitcode for p in processes):
+        raise RuntimeError(f"a benchmark process failed (exit codes {[p.exitcode for p in processes]})")
+    return len(cpus) * runs / (max(end for _, end in spans) - min(began for began, _ in spans))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -76,8 +95,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     alone: list[float] = []
     together: list[float] = []
     for _ in range(args.repeat):
-        alone += measure([first], args.runs, args.strategy)
-        together.append(sum(measure([first, second], args.runs, args.strategy)))
+        alone.append(measure([first], args.runs, args.strategy))
+        together.append(measure([first, second], args.runs, args.strategy))
     one, two = statistics.median(alone), statistics.median(together)
     print(
         f"fused 36 s scenario, strategy {args.strategy}, engine, {args.runs} runs per process, "
@@ -86,7 +105,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"one process on core {first}:           {one:7.1f} runs/s  (each: {', '.join(f'{r:.1f}' for r in alone)})")
     print(
         f"two processes on cores {first} and {second}: {two:7.1f} runs/s  "
-        f"(each pair: {', '.join(f'{r:.1f}' for r in together)})"
+        f"(each pair, first start to last end: {', '.join(f'{r:.1f}' for r in together)})"
     )
     print(f"the machine scales these runs {two / one:.2f} x from one core to two")
     return 0

@@ -140,6 +140,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     if args.backend is None:
         args.backend = "pool" if args.scheduler is None else "dask"
+    if args.batch is not None and args.backend == "pool":
+        print("--batch sets the runs per Dask task: use it with --backend dask or --scheduler", file=sys.stderr)
+        return 2
     if args.scheduler is not None and args.backend == "pool":
         print("--scheduler needs the dask back-end", file=sys.stderr)
         return 2

@@ -173,7 +173,8 @@ class DaskCluster:
                     engine = [ref, client.scatter(payload, broadcast=True)]
             client.register_plugin(ClosedLoopCachePlugin(), name=ClosedLoopCache.name)
             if status_dir is not None and self.scheduler is not None:
-                visible = all(client.run(status.sees, str(status_dir.path)).values())
+                seen = client.run(status.sees, str(status_dir.path)).values()
+                visible = bool(seen) and all(seen)
             info = client.scheduler_info()
             n_workers = len(info["workers"])
             threads = sum(w.get("nthreads", 1) for w in info["workers"].values())
@@ -229,7 +230,15 @@ class DaskCluster:
                             requeued[first] = requeued.get(first, 0) + 1
                             running.add(submit(first, 1))
                             continue
-                    failure = task_failure(jobs[first], exc, crashed, status_dir, token, visible)
+                        # Not its own crash: say so rather than blame it.
+                        failure = RunFailure(
+                            jobs[first].case,
+                            jobs[first].seed,
+                            f"WorkerCrash: never started; {REQUEUES + 1} attempts each lost their worker or "
+                            f"their inputs to another run ({type(exc).__name__}: {exc})",
+                        )
+                    else:
+                        failure = task_failure(jobs[first], exc, crashed, status_dir, token, visible)
                     value = [Outcome(failure, 0.0, 0.0, -1, 0)]
                 for offset, outcome in enumerate(value):
                     outcomes[first + offset] = outcome
